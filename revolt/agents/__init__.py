@@ -1,0 +1,1 @@
+"""Built-in agents; importing this package registers them."""

@@ -1,0 +1,1 @@
+"""Hydra configs of revolt (also reachable as ``pkg://revolt.conf``)."""

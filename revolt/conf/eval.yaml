@@ -1,0 +1,41 @@
+# revolt-eval — evaluate an agent on ObjectNav episodes (the main job).
+#   revolt-eval                                  ReVoLT on `episodes` val episodes of prochouse
+#   revolt-eval agent=frontier split=test episodes=200
+#   revolt-eval -m reasoner=uct,greedy,random    a sweep, one run dir per job
+# One line per config group; each picks a file in conf/<group>/ (or a plugin's conf/).
+defaults:
+  - _self_
+  - paths: default          # data / cache / checkpoint / output locations
+  - hydra: default          # run and sweep directories
+  - simulator: prochouse    # the world: prochouse (embedded) | habitat (plugin revolt-habitat)
+  - detector: semantic      # frame -> detections: semantic | semantic_noisy | yolo
+  - prior: revolt           # relation priors: revolt | cooccurrence | uniform
+  - reasoner: uct           # sub-goal choice: uct | uct_no_bonus | uct_no_distance | greedy | random
+  - planner: voronoi        # local graph: voronoi | grid
+  - controller: astar       # point goal -> action: astar | oracle
+  - agent: revolt           # the policy: revolt | frontier | random | oracle
+  - experiment: null        # opt-in presets: experiment=revolt_i (see conf/experiment/)
+  - sweep: null             # opt-in multirun sweeps: -m sweep=ablation (see conf/sweep/)
+
+task_name: eval
+split: val                  # train | val | test (fixed seeds) or any other name (new seed)
+episodes: 50                # how many episodes of the split, or "all"
+seed: 0                     # seed of the agent and of any sensor noise
+episodes_path: null         # an ObjectNav json.gz file (ours or habitat's) instead of a split
+houses_dir: null            # the houses of episodes_path (default: beside the file)
+categories: null            # restrict targets, e.g. [chair,sofa,plant,bed,toilet,tv_monitor]
+
+eval:
+  workers: 1                # episodes in K processes; results do not depend on K
+  mode: independent         # independent | continuous (keep the agent's memory within a house)
+  shard: null               # "i/n": a deterministic 1/n of the episodes (cluster array jobs)
+  max_steps: 500            # step budget per episode
+  success_distance_m: 0.1   # habitat's success rule: STOP within this of a view point
+  save_topdown: 0           # top-down PNGs of the first K episodes
+  save_video: 0             # videos of the first K episodes
+  progress: true            # tqdm progress bar with running SR / SPL
+
+# How a named split is generated on first use (cached under paths.data_dir/<split>).
+dataset:
+  houses: 20
+  episodes_per_house: 10

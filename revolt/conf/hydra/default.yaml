@@ -1,0 +1,11 @@
+# Where runs write: outputs/<task>/<date_time> (single run), multirun/<task>/<date_time>/<job>.
+run:
+  dir: outputs/${task_name}/${now:%Y-%m-%d_%H-%M-%S}
+sweep:
+  dir: multirun/${task_name}/${now:%Y-%m-%d_%H-%M-%S}
+  subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+job:
+  chdir: false
+  config:
+    override_dirname:
+      exclude_keys: [experiment, sweep, paths.data_dir, paths.root_dir]

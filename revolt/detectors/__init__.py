@@ -1,0 +1,1 @@
+"""Built-in detectors; importing this package registers them."""

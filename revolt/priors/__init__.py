@@ -1,0 +1,1 @@
+"""Built-in priors; importing this package registers them."""

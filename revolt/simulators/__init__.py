@@ -1,0 +1,1 @@
+"""Built-in simulators; importing this package registers them."""
