@@ -1,1 +1,4 @@
 """Built-in agents; importing this package registers them."""
+from revolt.agents import random  # noqa: F401  (random baseline)
+from revolt.agents import oracle  # noqa: F401  (shortest-path oracle, the upper bound)
+from revolt.agents import revolt  # noqa: F401  (the ReVoLT hierarchy)

@@ -14,8 +14,9 @@ defaults:
   - planner: voronoi        # local graph: voronoi | grid
   - controller: astar       # point goal -> action: astar | oracle
   - agent: revolt           # the policy: revolt | frontier | random | oracle
+  - ablation: null          # opt-in ablation variant: full | no_priors | no_bonus | no_distance | cooccurrence
   - experiment: null        # opt-in presets: experiment=revolt_i (see conf/experiment/)
-  - sweep: null             # opt-in multirun sweeps: -m sweep=ablation (see conf/sweep/)
+  - sweep: null             # opt-in multirun sweeps: -m sweep=seeds (see conf/sweep/)
 
 task_name: eval
 split: val                  # train | val | test (fixed seeds) or any other name (new seed)
@@ -24,16 +25,21 @@ seed: 0                     # seed of the agent and of any sensor noise
 episodes_path: null         # an ObjectNav json.gz file (ours or habitat's) instead of a split
 houses_dir: null            # the houses of episodes_path (default: beside the file)
 categories: null            # restrict targets, e.g. [chair,sofa,plant,bed,toilet,tv_monitor]
+name: null                  # label of this run in revolt-report tables (default: agent + overrides)
 
 eval:
   workers: 1                # episodes in K processes; results do not depend on K
   mode: independent         # independent | continuous (keep the agent's memory within a house)
-  shard: null               # "i/n": a deterministic 1/n of the episodes (cluster array jobs)
+  shard: null               # "i/n", 0 <= i < n: a deterministic 1/n of the episodes (array jobs)
   max_steps: 500            # step budget per episode
   success_distance_m: 0.1   # habitat's success rule: STOP within this of a view point
   save_topdown: 0           # top-down PNGs of the first K episodes
   save_video: 0             # videos of the first K episodes
   progress: true            # tqdm progress bar with running SR / SPL
+  start_method: spawn       # worker processes: spawn | fork | forkserver
+  retry_errors: false       # on resume, run again the episodes that raised (default: keep them)
+  video_format: gif         # gif (Pillow) | mp4 (needs imageio-ffmpeg)
+  topdown_resolution_m: 0.05  # metres per pixel of the top-down pictures
 
 # How a named split is generated on first use (cached under paths.data_dir/<split>).
 dataset:

@@ -38,6 +38,7 @@ class Clique:
         centroid: ``(2,)`` mean of the cluster's points.
         objects: detected objects inside the hull (or within a margin of it).
         n_points: number of obstacle points in the cluster.
+        points: optional ``(n_points, 2)`` the cluster's obstacle points.
     """
 
     id: int
@@ -45,6 +46,7 @@ class Clique:
     centroid: np.ndarray
     objects: list[ObservedObject] = field(default_factory=list)
     n_points: int = 0
+    points: np.ndarray | None = None
 
 
 @dataclass
@@ -73,6 +75,8 @@ class LocalGraph:
         cliques: obstacle clusters with their objects.
         ghosts: unexplored candidates.
         step: the step at which it was built.
+        objects: every object detected over the planner's window (fused), attached to a
+            clique or not (a clique's ``objects`` are a subset).
     """
 
     vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
@@ -81,6 +85,7 @@ class LocalGraph:
     cliques: list[Clique] = field(default_factory=list)
     ghosts: list[Ghost] = field(default_factory=list)
     step: int = 0
+    objects: list[ObservedObject] = field(default_factory=list)
 
     @property
     def empty(self) -> bool:

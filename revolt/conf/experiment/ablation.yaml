@@ -1,0 +1,21 @@
+# @package _global_
+# The paper's Table III: full ReVoLT, w/o priors, w/o UCT bonus, w/o distance penalty, and the
+# counting prior, as one multirun on the joblib launcher.
+#   revolt-eval -m experiment=ablation
+#   revolt-report multirun/ablation/<date_time>
+defaults:
+  - override /agent: revolt
+  - override /hydra/launcher: joblib
+
+task_name: ablation
+split: test
+episodes: 200
+seed: 0
+eval:
+  mode: independent
+hydra:
+  launcher:
+    n_jobs: 2
+  sweeper:
+    params:
+      ablation: full,no_priors,no_bonus,no_distance,cooccurrence

@@ -1,0 +1,19 @@
+# @package _global_
+# The baselines on the ReVoLT-i episodes: random, frontier exploration, oracle (upper bound).
+#   revolt-eval -m experiment=baselines
+#   revolt-report multirun/baselines/<date_time>
+defaults:
+  - override /hydra/launcher: joblib
+
+task_name: baselines
+split: test
+episodes: 200
+seed: 0
+eval:
+  mode: independent
+hydra:
+  launcher:
+    n_jobs: 2
+  sweeper:
+    params:
+      agent: random,frontier,oracle

@@ -1,0 +1,319 @@
+"""``controller=astar``: point-goal navigation on a local occupancy grid from recent depth.
+
+Every call integrates the depth frame into a small rolling
+:class:`~revolt.planners.grid.OccupancyGrid` around the robot, inflates the obstacles by
+the agent radius :math:`r` (a Euclidean distance transform: traversable cells have
+clearance :math:`> r + m`), plans a shortest 8-connected path to the goal (Dijkstra,
+i.e. A* with a zero heuristic, in scikit-image's ``MCP_Geometric``; unknown cells are
+traversable, so the robot plans optimistically and re-plans as it sees more) and turns
+the path into one discrete action:
+
+* the **way-point** is the farthest path point within ``lookahead_m`` (arc length)
+  that the robot can see along a traversable straight line;
+* with :math:`\\Delta = \\operatorname{wrap}(\\operatorname{atan2}(w_y - y, w_x - x) - \\psi)`,
+  turn left if :math:`\\Delta > \\tau`, right if :math:`\\Delta < -\\tau`, else move forward
+  (:math:`\\tau` = ``turn_tolerance_deg``, at least half the turn step so the robot
+  never oscillates);
+* **collision**: a ``move_forward`` after which the pose moved less than a third of the
+  step. The cells just ahead are marked occupied (they are below the depth camera's
+  minimum range or field of view) and the path is re-planned; after
+  ``recovery_after`` collisions in a row the robot turns away from the blocked side
+  for a few steps (stuck recovery). Status becomes ``failed`` after
+  ``max_collisions`` collisions, when no path exists, or when the distance to the goal
+  has not improved for ``patience_steps`` steps; ``reached`` within ``tolerance_m``.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any
+
+import numpy as np
+
+from revolt.core import ControlStatus, Controller
+from revolt.planners.grid import OccupancyGrid
+from revolt.planners.mapper import Mapper
+from revolt.registries import CONTROLLERS
+from revolt.types import Action, AgentContext, Observations, Pose2D, wrap_angle
+
+
+def steer(pose: Pose2D, waypoint: np.ndarray, tolerance_rad: float) -> int:
+    """Discrete action towards ``waypoint`` (same frame as ``pose``): turn beyond the
+    angle tolerance, else forward."""
+    d = np.asarray(waypoint, dtype=np.float64) - pose.xy
+    delta = wrap_angle(math.atan2(d[1], d[0]) - pose.yaw)
+    if delta > tolerance_rad:
+        return int(Action.TURN_LEFT)
+    if delta < -tolerance_rad:
+        return int(Action.TURN_RIGHT)
+    return int(Action.MOVE_FORWARD)
+
+
+def lookahead_point(path: np.ndarray, xy: np.ndarray, lookahead_m: float,
+                    visible: Any = None) -> np.ndarray:
+    """The farthest point of ``path`` (``(N, 2)``) within ``lookahead_m`` of arc length from
+    the path point nearest to ``xy`` and, if ``visible(a, b)`` is given, in straight line
+    of sight from ``xy``."""
+    if len(path) == 1:
+        return path[0]
+    i0 = int(np.argmin(np.linalg.norm(path - xy, axis=1)))
+    seg = np.linalg.norm(np.diff(path[i0:], axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    cand = np.flatnonzero(arc <= lookahead_m) + i0
+    best = path[min(i0 + 1, len(path) - 1)]
+    for j in cand[::-1]:
+        if j == i0 and len(cand) > 1:
+            continue
+        if visible is None or visible(xy, path[j]):
+            return path[j]
+    return best
+
+
+@CONTROLLERS.register("astar")
+class AStarController(Controller):
+    """Local-occupancy shortest-path point-goal controller (see the module docstring).
+
+    Args:
+        resolution_m: local grid cell, metres.
+        map_size_m: side of the rolling local grid, metres.
+        radius_m: agent radius; ``None`` = the agent's (``AgentContext.agent_radius_m``).
+        inflation_margin_m: extra inflation beyond the radius, metres.
+        lookahead_m: way-point look-ahead along the path, metres.
+        turn_tolerance_deg: heading error below which the robot moves forward, degrees.
+        stride: depth pixels used every ``stride`` in each direction.
+        obstacle_min_z_m: obstacle height band, lower end, metres.
+        obstacle_max_z_m: obstacle height band, upper end (robot height + margin), metres.
+        unknown_cost: path cost factor of unknown cells (free = 1).
+        proximity_m: clearance below which paths pay extra, metres.
+        proximity_cost: extra cost factor at zero clearance.
+        recovery_after: collisions in a row before the stuck-recovery turn.
+        max_collisions: collisions towards one goal before giving up.
+        patience_steps: steps without getting closer to the goal before giving up.
+    """
+
+    def __init__(
+        self,
+        resolution_m: float = 0.05,
+        map_size_m: float = 16.0,
+        radius_m: float | None = None,
+        inflation_margin_m: float = 0.02,
+        lookahead_m: float = 0.75,
+        turn_tolerance_deg: float = 15.0,
+        stride: int = 2,
+        obstacle_min_z_m: float = 0.1,
+        obstacle_max_z_m: float = 0.98,
+        unknown_cost: float = 1.0,
+        proximity_m: float = 0.4,
+        proximity_cost: float = 2.0,
+        recovery_after: int = 3,
+        max_collisions: int = 30,
+        patience_steps: int = 120,
+        **unused: Any,
+    ) -> None:
+        if not turn_tolerance_deg > 0:
+            raise ValueError(f"controller astar: turn_tolerance_deg must be > 0, got {turn_tolerance_deg!r}")
+        self.grid = OccupancyGrid(resolution_m=resolution_m, size_m=map_size_m, rolling=True)
+        self.mapper = Mapper(1, resolution_m, obstacle_min_z_m, obstacle_max_z_m, stride=stride)
+        self._radius = radius_m
+        self.radius_m = 0.18 if radius_m is None else float(radius_m)
+        self.inflation_margin_m = float(inflation_margin_m)
+        self.lookahead_m = float(lookahead_m)
+        self.turn_tolerance_rad = math.radians(turn_tolerance_deg)
+        self.unknown_cost = float(unknown_cost)
+        self.proximity_m = float(proximity_m)
+        self.proximity_cost = float(proximity_cost)
+        self.recovery_after = int(recovery_after)
+        self.max_collisions = int(max_collisions)
+        self.patience_steps = int(patience_steps)
+        self.forward_step_m = 0.25
+        self.turn_rad = math.radians(30.0)
+        self.status = ControlStatus.RUNNING
+        self.path: np.ndarray | None = None
+        self.waypoint: np.ndarray | None = None
+        self._goal: np.ndarray | None = None
+        self._last_pose: Pose2D | None = None
+        self._last_action: int | None = None
+        self._queue: deque[int] = deque()
+        self.collisions = 0
+        self._collisions_in_row = 0
+        self._best = math.inf
+        self._since_best = 0
+
+    # -- episode / goal ----------------------------------------------------------------
+    def reset(self, context: AgentContext) -> None:
+        super().reset(context)
+        if self._radius is None:
+            self.radius_m = float(context.agent_radius_m)
+        self.forward_step_m = float(context.action_spec.forward_step_m)
+        self.turn_rad = math.radians(context.action_spec.turn_deg)
+        self.mapper.reset(context.camera)
+        self.grid.reset()
+        self._goal = None
+        self._last_pose = None
+        self._last_action = None
+        self._new_goal()
+
+    def _new_goal(self) -> None:
+        self.status = ControlStatus.RUNNING
+        #: why the status became failed ("" while running or reached)
+        self.failure = ""
+        self.path = None
+        self.waypoint = None
+        self._queue.clear()
+        self.collisions = 0
+        self._collisions_in_row = 0
+        self._best = math.inf
+        self._since_best = 0
+
+    @property
+    def inflation_m(self) -> float:
+        return self.radius_m + self.inflation_margin_m
+
+    # -- one step ------------------------------------------------------------------------
+    def observe(self, obs: Observations, pose: Pose2D, pitch_rad: float = 0.0) -> None:
+        """Integrate a frame into the local grid and detect a collision of the last move."""
+        if self._last_pose is not None and self._last_action == int(Action.MOVE_FORWARD):
+            moved = math.hypot(pose.x - self._last_pose.x, pose.y - self._last_pose.y)
+            if moved < self.forward_step_m / 2:
+                self._on_collision(pose)
+            else:
+                self._collisions_in_row = 0
+        if self.grid.rolling and not self.mapper.window:
+            self.grid.reset(pose.xy)
+        st = self.mapper.integrate(obs["depth"], pose, pitch_rad)
+        self.grid.integrate(st, robot_radius_m=max(self.radius_m - self.grid.resolution_m, 0.0))
+
+    def _mark_ahead(self, pose: Pose2D) -> None:
+        """Mark a short arc of cells just ahead of the robot occupied."""
+        ahead = self.radius_m + 0.5 * self.forward_step_m
+        angs = pose.yaw + np.linspace(-0.6, 0.6, 7)
+        pts = pose.xy + ahead * np.stack([np.cos(angs), np.sin(angs)], 1)
+        self.grid.mark_occupied(pts, radius_m=self.grid.resolution_m)
+
+    def _on_collision(self, pose: Pose2D) -> None:
+        self.collisions += 1
+        self._collisions_in_row += 1
+        # something is right ahead, closer than the step (below the depth range or the view)
+        self._mark_ahead(pose)
+        if self._collisions_in_row >= self.recovery_after and not self._queue:
+            self._queue.extend(self._recovery(pose))
+
+    def _recovery(self, pose: Pose2D) -> list[int]:
+        """Turn towards the side with more clearance (90°), then try a step."""
+        c = self.grid.clearance()
+        best, side = -1.0, int(Action.TURN_LEFT)
+        for s, act in ((1.0, int(Action.TURN_LEFT)), (-1.0, int(Action.TURN_RIGHT))):
+            a = pose.yaw + s * math.pi / 2
+            q = pose.xy + 0.5 * np.array([math.cos(a), math.sin(a)])
+            rc = self.grid.world_to_cell(q)
+            v = float(c[rc[0], rc[1]]) if self.grid.in_grid(rc) else 0.0
+            if v > best:
+                best, side = v, act
+        n = max(int(round((math.pi / 2) / self.turn_rad)), 1)
+        return [side] * n + [int(Action.MOVE_FORWARD)]
+
+    def _visible(self, a: np.ndarray, b: np.ndarray) -> bool:
+        trav = self.grid.traversable(self.inflation_m, unknown_ok=True)
+        n = int(math.ceil(np.linalg.norm(b - a) / (0.5 * self.grid.resolution_m))) + 1
+        q = a[None] + np.linspace(0, 1, n)[:, None] * (b - a)[None]
+        rc = self.grid.world_to_cell(q)
+        inb = self.grid.in_grid(rc)
+        if not inb.all():
+            return False
+        ok = trav[rc[:, 0], rc[:, 1]]
+        # the robot's own cells may be inside the inflation (it stands next to a wall)
+        start_zone = np.linalg.norm(q - a, axis=1) < self.inflation_m
+        return bool((ok | start_zone).all())
+
+    def act(self, obs: Observations, pose: Pose2D, goal_xy: np.ndarray, tolerance_m: float = 0.25,
+            pitch_rad: float = 0.0) -> int:
+        """One action towards the episode-frame ``goal_xy`` (see the module docstring).
+
+        Args:
+            obs: observations (``depth`` used).
+            pose: episode-frame pose (GPS + compass).
+            goal_xy: episode-frame goal, metres.
+            tolerance_m: reached within this distance, metres.
+            pitch_rad: current camera pitch (positive up), radians.
+
+        Returns:
+            An :class:`revolt.types.Action`; ``STOP`` when reached or failed (see :attr:`status`).
+        """
+        goal = np.asarray(goal_xy, dtype=np.float64).reshape(-1)[:2]
+        if self._goal is None or np.linalg.norm(goal - self._goal) > 0.1:
+            self._new_goal()  # a new goal: status back to running
+            self._goal = goal
+        self.observe(obs, pose, pitch_rad)
+        action = self._decide(pose, goal, tolerance_m)
+        self._last_pose = pose
+        self._last_action = action
+        return action
+
+    def _decide(self, pose: Pose2D, goal: np.ndarray, tolerance_m: float) -> int:
+        if self.status != ControlStatus.RUNNING:
+            return int(Action.STOP)
+        dist = float(np.linalg.norm(goal - pose.xy))
+        if dist <= tolerance_m:
+            self.status = ControlStatus.REACHED
+            return int(Action.STOP)
+        if dist < self._best - 0.05:
+            self._best, self._since_best = dist, 0
+        else:
+            self._since_best += 1
+        if self.collisions >= self.max_collisions or self._since_best > self.patience_steps:
+            return self._fail(f"{self.collisions} collisions" if self.collisions >= self.max_collisions
+                              else f"no progress for {self._since_best} steps")
+        if self._queue:
+            return self._queue.popleft()
+        a = self._plan_action(pose, goal, tolerance_m)
+        if a == int(Action.MOVE_FORWARD) and not self._step_free(pose):
+            # the map says the step is blocked where the path says go: put the blockage on the
+            # map (as a collision would) and re-plan once; if the new plan still goes ahead,
+            # try it - a real collision is detected on the next call
+            self._mark_ahead(pose)
+            a = self._plan_action(pose, goal, tolerance_m)
+        return a
+
+    def _plan_action(self, pose: Pose2D, goal: np.ndarray, tolerance_m: float) -> int:
+        self.grid.ensure_contains(pose.xy, pose.xy)
+        kw = dict(goal_tolerance_m=tolerance_m * 0.8, unknown_ok=True, unknown_cost=self.unknown_cost,
+                  proximity_m=self.proximity_m, proximity_cost=self.proximity_cost)
+        path = self.grid.plan(pose.xy, goal, self.inflation_m, **kw)
+        if path is None:  # squeeze: plan with the bare radius less a cell
+            path = self.grid.plan(pose.xy, goal, max(self.radius_m - self.grid.resolution_m, 0.0), **kw)
+        if path is None:
+            return self._fail("no path to the goal on the local map")
+        self.path = path
+        end_gap = float(np.linalg.norm(path[-1] - goal))
+        if len(path) <= 2 and end_gap > tolerance_m:
+            # already at the closest reachable cell and still not there
+            return self._fail(f"closest reachable point is {end_gap:.2f} m from the goal")
+        wp = lookahead_point(path, pose.xy, self.lookahead_m, self._visible)
+        if np.linalg.norm(wp - pose.xy) < 1e-6:
+            wp = path[-1]
+        self.waypoint = wp
+        return steer(pose, wp, self.turn_tolerance_rad)
+
+    def _fail(self, reason: str) -> int:
+        self.status = ControlStatus.FAILED
+        self.failure = reason
+        return int(Action.STOP)
+
+    def _step_free(self, pose: Pose2D) -> bool:
+        """Whether the forward step keeps out of obstacles: every sample along it has
+        clearance above the radius less a cell, or at least does not get closer to an
+        obstacle than the robot already is (so it can leave a tight spot)."""
+        c = self.grid.clearance()
+        occ = self.grid.occupied
+        here = self.grid.world_to_cell(pose.xy)
+        c0 = float(c[here[0], here[1]]) if self.grid.in_grid(here) else 0.0
+        limit = max(self.radius_m - self.grid.resolution_m, 0.0)
+        for t in np.linspace(0.25, 1.0, 4):
+            q = pose.xy + t * self.forward_step_m * np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
+            rc = self.grid.world_to_cell(q)
+            if not self.grid.in_grid(rc) or occ[rc[0], rc[1]]:
+                return False
+            v = float(c[rc[0], rc[1]])
+            if v <= limit and v < c0 - 1e-3:
+                return False
+        return True

@@ -1,0 +1,424 @@
+"""Result tables with 95 % confidence intervals (the paper's Tables II–III), shard merging.
+
+Every number in a table is recomputed from a run's ``episodes.jsonl`` (the per-episode
+records), never copied from ``results.json``, so a table always matches its episodes and
+the shards of a sharded evaluation merge into exactly the table of the unsharded run.
+Records are put in the run's selection order (their ``index``) before any sum.
+
+Confidence intervals (95 %, ``z = 1.96``):
+
+* **SR** — Wilson score interval for a binomial proportion :math:`\\hat p = k/n`:
+
+  .. math::
+      \\frac{\\hat p + z^2/2n}{1 + z^2/n} \\pm \\frac{z}{1 + z^2/n}
+      \\sqrt{\\frac{\\hat p(1-\\hat p)}{n} + \\frac{z^2}{4n^2}}
+
+  (well behaved at SR = 0 or 1, unlike the normal approximation).
+* **SPL, SoftSPL, DTS** — Student-t interval of the mean,
+  :math:`\\bar x \\pm t_{0.975,\\,n-1}\\, s/\\sqrt n` (``s`` with ``n - 1`` degrees of freedom).
+* ``ci="bootstrap"`` instead uses the percentile bootstrap (10 000 resamples, fixed seed 0,
+  so reruns print the same numbers) for every metric.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from revolt.eval.metrics import mean_metrics
+
+Z95 = 1.959963984540054
+CI_METHODS = ("t", "bootstrap")
+
+RUN_FILE = "run.json"  # written when a run starts: name, fingerprints, shard, selection size
+RESULTS_FILE = "results.json"  # written when a run ends
+EPISODES_FILE = "episodes.jsonl"  # one line per finished episode
+
+
+# -- confidence intervals ------------------------------------------------------------------
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a proportion (see the module docstring).
+
+    Args:
+        successes: :math:`k`.
+        n: :math:`n` trials.
+        z: the normal quantile (1.96 for 95 %).
+
+    Returns:
+        ``(lo, hi)`` in ``[0, 1]``; ``(nan, nan)`` for ``n = 0``.
+    """
+    if n <= 0:
+        return float("nan"), float("nan")
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z / denom * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def t_interval(values: Sequence[float], confidence: float = 0.95) -> tuple[float, float]:
+    """Student-t interval of the mean, :math:`\\bar x \\pm t_{(1+c)/2, n-1} s / \\sqrt n`.
+
+    Returns:
+        ``(lo, hi)``; ``(nan, nan)`` for fewer than two values; ``(x, x)`` when all are equal.
+    """
+    x = np.asarray(values, dtype=np.float64)
+    n = len(x)
+    if n < 2:
+        return float("nan"), float("nan")
+    from scipy import stats
+
+    m = float(x.mean())
+    s = float(x.std(ddof=1))
+    half = float(stats.t.ppf((1 + confidence) / 2, n - 1)) * s / math.sqrt(n)
+    return m - half, m + half
+
+
+def bootstrap_interval(
+    values: Sequence[float], confidence: float = 0.95, n_resamples: int = 10_000, seed: int = 0
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean (deterministic: seeded resampling).
+
+    Returns:
+        ``(lo, hi)``; ``(nan, nan)`` for no values.
+    """
+    x = np.asarray(values, dtype=np.float64)
+    if len(x) == 0:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, len(x), size=(n_resamples, len(x)))
+    means = x[idx].mean(axis=1)
+    a = (1 - confidence) / 2
+    return float(np.quantile(means, a)), float(np.quantile(means, 1 - a))
+
+
+# -- summaries -------------------------------------------------------------------------------
+def _finite(v: Any) -> bool:
+    return v is not None and isinstance(v, (int, float)) and math.isfinite(float(v))
+
+
+def summarize(records: Iterable[dict[str, Any]], ci: str = "t") -> dict[str, Any]:
+    """Means and 95 % intervals of one set of episodes.
+
+    SR, SPL and SoftSPL average over every episode (an episode that raised counts as a
+    failure, 0); DTS and ``dts_boundary_1m`` over the episodes that ended with a finite distance.
+
+    Args:
+        records: per-episode records (``episodes.jsonl`` lines).
+        ci: ``"t"`` (Wilson for SR, Student-t otherwise) or ``"bootstrap"``.
+
+    Returns:
+        ``{"episodes", "sr", "sr_ci", "spl", "spl_ci", "softspl", "softspl_ci", "dts", "dts_ci",
+        "dts_boundary_1m", "dts_boundary_1m_ci", "failed_with_error", "steps", "path_length"}``.
+    """
+    if ci not in CI_METHODS:
+        raise ValueError(f"unknown confidence interval method {ci!r}; expected one of {', '.join(CI_METHODS)}")
+    recs = list(records)
+    out: dict[str, Any] = {"episodes": len(recs)}
+    out.update(mean_metrics(recs))
+    succ = [float(r.get("success") or 0.0) for r in recs]
+    out["sr_ci"] = (
+        list(wilson_interval(int(round(sum(succ))), len(succ))) if ci == "t" else list(bootstrap_interval(succ))
+    )
+    for key in ("spl", "softspl", "dts", "dts_boundary_1m"):
+        if key in ("spl", "softspl"):
+            vals = [float(r.get(key) or 0.0) for r in recs]
+        else:
+            vals = [float(r[key]) for r in recs if _finite(r.get(key))]
+        out[f"{key}_ci"] = list(t_interval(vals) if ci == "t" else bootstrap_interval(vals))
+    out["failed_with_error"] = sum(1 for r in recs if r.get("error"))
+    out["dts_unreachable"] = sum(1 for r in recs if not r.get("error") and not _finite(r.get("dts")))
+    steps = [r["steps"] for r in recs if _finite(r.get("steps"))]
+    out["steps"] = float(np.mean(steps)) if steps else float("nan")
+    pl = [r["path_length"] for r in recs if _finite(r.get("path_length"))]
+    out["path_length"] = float(np.mean(pl)) if pl else float("nan")
+    return out
+
+
+def per_category(records: Iterable[dict[str, Any]], ci: str = "t") -> dict[str, dict[str, Any]]:
+    """:func:`summarize` per target category (sorted by name)."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for r in records:
+        groups.setdefault(str(r.get("target")), []).append(r)
+    return {c: summarize(groups[c], ci) for c in sorted(groups)}
+
+
+# -- runs on disk ------------------------------------------------------------------------------
+@dataclass
+class Run:
+    """One run (or the merge of a sharded run's shards) read back from disk.
+
+    Args:
+        name: the label in tables (``run.json``'s ``name``).
+        dirs: its run directories (several for merged shards).
+        meta: ``run.json`` (or ``results.json``) of the first directory.
+        records: per-episode records in selection order.
+        complete: every selected episode has a record (and every shard is present).
+        notes: remarks printed below the tables.
+    """
+
+    name: str
+    dirs: list[Path]
+    meta: dict[str, Any]
+    records: list[dict[str, Any]]
+    complete: bool = True
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def invalid(self) -> int:
+        return int(self.meta.get("invalid", 0) or 0)
+
+
+def read_episodes(path: Path) -> list[dict[str, Any]]:
+    """The records of an ``episodes.jsonl`` (a truncated last line, from a killed run, is
+    skipped; a later record of the same ``id`` replaces an earlier one)."""
+    out: dict[str, dict[str, Any]] = {}
+    if not path.exists():
+        return []
+    for line in path.read_text().splitlines():
+        line = line.strip()
+        if not line:
+            continue
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(rec, dict) and "id" in rec:
+            out[str(rec["id"])] = rec
+    return sorted(out.values(), key=lambda r: (r.get("index", 0), str(r["id"])))
+
+
+def _natural_key(p: Path) -> list[Any]:
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", str(p))]
+
+
+def discover_runs(paths: Iterable[str | Path], max_depth: int = 4) -> list[Path]:
+    """Run directories under ``paths``: a directory holding ``run.json`` or ``results.json``
+    is a run; any other directory is searched (a multirun sweep dir holds one per job).
+
+    Raises:
+        FileNotFoundError: a path that does not exist, or holds no run at all.
+    """
+    found: list[Path] = []
+    for p in paths:
+        root = Path(p)
+        if not root.exists():
+            raise FileNotFoundError(f"{root}: no such run directory")
+        hits: list[Path] = []
+
+        def walk(d: Path, depth: int) -> None:
+            if (d / RUN_FILE).exists() or (d / RESULTS_FILE).exists():
+                hits.append(d)
+                return
+            if depth >= max_depth:
+                return
+            for c in sorted((c for c in d.iterdir() if c.is_dir()), key=_natural_key):
+                walk(c, depth + 1)
+
+        walk(root, 0)
+        if not hits:
+            raise FileNotFoundError(f"{root}: no run found (a run directory holds {RUN_FILE} / {RESULTS_FILE})")
+        found.extend(h for h in hits if h not in found)
+    return found
+
+
+def _read_meta(d: Path) -> dict[str, Any]:
+    meta: dict[str, Any] = {}
+    for f in (RUN_FILE, RESULTS_FILE):
+        p = d / f
+        if p.exists():
+            try:
+                meta.update(json.loads(p.read_text()))
+            except json.JSONDecodeError as e:
+                raise ValueError(f"{p}: not valid JSON ({e})") from e
+    meta["_finished"] = (d / RESULTS_FILE).exists()
+    return meta
+
+
+def load_run(d: str | Path) -> Run:
+    """Read one run directory (finished or not)."""
+    d = Path(d)
+    meta = _read_meta(d)
+    recs = read_episodes(d / EPISODES_FILE)
+    name = str(meta.get("name") or d.name)
+    run = Run(name, [d], meta, recs)
+    total = meta.get("selected")
+    if total is not None and len(recs) < int(total):
+        run.complete = False
+        run.notes.append(f"{name}: {len(recs)}/{total} episodes finished ({d})")
+    return run
+
+
+def merge_shards(runs: Sequence[Run]) -> list[Run]:
+    """Merge the shards of a sharded evaluation into one run each.
+
+    Runs whose metadata name a shard ``i/n`` and share the run fingerprint (the config minus
+    the shard and the machinery keys) and the episode-set fingerprint are merged: records are
+    concatenated and put in selection order, so the merge's table equals the unsharded run's.
+    A missing or doubled shard is reported in the run's notes and marks it incomplete.
+    """
+    groups: dict[tuple[str, str, int], list[Run]] = {}
+    order: list[Any] = []
+    for r in runs:
+        shard = r.meta.get("shard")
+        if not shard:
+            order.append(r)
+            continue
+        key = (str(r.meta.get("fingerprint")), str(r.meta.get("episode_set")), int(shard["count"]))
+        if key not in groups:
+            groups[key] = []
+            order.append(key)
+        groups[key].append(r)
+    merged: dict[Any, Run] = {}
+    for key, members in groups.items():
+        n = key[2]
+        indices = sorted(int(m.meta["shard"]["index"]) for m in members)
+        recs: dict[str, dict[str, Any]] = {}
+        for m in members:
+            for rec in m.records:
+                recs[str(rec["id"])] = rec
+        first = members[0]
+        run = Run(first.name, [d for m in members for d in m.dirs], dict(first.meta),
+                  sorted(recs.values(), key=lambda r: (r.get("index", 0), str(r["id"]))))
+        run.meta["shard"] = None
+        run.complete = all(m.complete for m in members) and indices == list(range(n))
+        if indices != list(range(n)):
+            missing = sorted(set(range(n)) - set(indices))
+            doubled = sorted({i for i in indices if indices.count(i) > 1})
+            run.notes.append(
+                f"{run.name}: shards of {n}: missing {missing or 'none'}, given twice {doubled or 'none'}"
+            )
+            run.name = f"{run.name} (shards {len(set(indices))}/{n})"
+        run.notes.append(f"{run.name}: merged {len(members)} shard(s) of {n}: " + ", ".join(str(d) for d in run.dirs))
+        for m in members:
+            run.notes.extend(x for x in m.notes)
+        merged[key] = run
+    return [merged[o] if not isinstance(o, Run) else o for o in order]
+
+
+# -- tables ------------------------------------------------------------------------------------
+SUMMARY_COLUMNS = ("run", "episodes", "sr", "sr_lo", "sr_hi", "spl", "spl_lo", "spl_hi", "softspl", "softspl_lo",
+                   "softspl_hi", "dts", "dts_lo", "dts_hi", "dts_boundary_1m", "dts_boundary_1m_lo",
+                   "dts_boundary_1m_hi", "failed_with_error", "invalid", "complete")
+CATEGORY_COLUMNS = ("run", "category") + SUMMARY_COLUMNS[1:-3]
+
+
+def _flat(name: str, s: dict[str, Any]) -> dict[str, Any]:
+    row: dict[str, Any] = {"run": name, "episodes": s["episodes"]}
+    for k in ("sr", "spl", "softspl", "dts", "dts_boundary_1m"):
+        row[k] = s[k]
+        row[f"{k}_lo"], row[f"{k}_hi"] = s[f"{k}_ci"]
+    row["failed_with_error"] = s["failed_with_error"]
+    return row
+
+
+def _fmt(v: float, lo: float, hi: float, scale: float, digits: int) -> str:
+    if not math.isfinite(v):
+        return "–"
+    s = f"{v * scale:.{digits}f}"
+    if math.isfinite(lo) and math.isfinite(hi):
+        s += f" [{lo * scale:.{digits}f}, {hi * scale:.{digits}f}]"
+    return s
+
+
+def _md_row(row: dict[str, Any], first: Sequence[str]) -> str:
+    cells = [str(row[c]) for c in first] + [
+        str(row["episodes"]),
+        _fmt(row["sr"], row["sr_lo"], row["sr_hi"], 100.0, 1),
+        _fmt(row["spl"], row["spl_lo"], row["spl_hi"], 1.0, 3),
+        _fmt(row["softspl"], row["softspl_lo"], row["softspl_hi"], 1.0, 3),
+        _fmt(row["dts"], row["dts_lo"], row["dts_hi"], 1.0, 2),
+        _fmt(row["dts_boundary_1m"], row["dts_boundary_1m_lo"], row["dts_boundary_1m_hi"], 1.0, 2),
+    ]
+    return "| " + " | ".join(cells) + " |"
+
+
+def summary_rows(runs: Sequence[Run], ci: str = "t") -> list[dict[str, Any]]:
+    """One flat row per run (the CSV's rows; intervals as ``*_lo``/``*_hi``)."""
+    rows = []
+    for r in runs:
+        row = _flat(r.name, summarize(r.records, ci))
+        row["invalid"] = r.invalid
+        row["complete"] = r.complete
+        rows.append(row)
+    return rows
+
+
+def category_rows(runs: Sequence[Run], ci: str = "t") -> list[dict[str, Any]]:
+    """One flat row per (run, target category)."""
+    rows = []
+    for r in runs:
+        for cat, s in per_category(r.records, ci).items():
+            row = _flat(r.name, s)
+            row["category"] = cat
+            rows.append(row)
+    return rows
+
+
+def markdown_tables(runs: Sequence[Run], ci: str = "t") -> str:
+    """The markdown report: the summary table, then a per-category table, then notes."""
+    how = "Wilson (SR), Student-t (others)" if ci == "t" else "percentile bootstrap, 10k resamples"
+    head = "| episodes | SR (%) | SPL | SoftSPL | DTS (m) | DTS to 1 m boundary (m) |"
+    sep = "|---|---:|---:|---:|---:|---:|---:|"
+    lines = [f"## Results (95 % CI: {how})", "", "| run " + head, sep]
+    srows = summary_rows(runs, ci)
+    lines += [_md_row(r, ["run"]) for r in srows]
+    extra = [f"{r['run']}: {r['failed_with_error']} episode(s) raised (counted as failures)"
+             for r in srows if r["failed_with_error"]]
+    extra += [f"{r['run']}: {r['invalid']} invalid episode(s) skipped (no goal of the category in the house)"
+              for r in srows if r["invalid"]]
+    lines += ["", "## Per category", "", "| run | category " + head, "|---" + sep]
+    lines += [_md_row(r, ["run", "category"]) for r in category_rows(runs, ci)]
+    notes = extra + [n for r in runs for n in r.notes]
+    if notes:
+        lines += ["", "Notes:", ""] + [f"- {n}" for n in notes]
+    return "\n".join(lines) + "\n"
+
+
+def _csv(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(columns), extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+def build_report(paths: Iterable[str | Path], ci: str = "t") -> dict[str, Any]:
+    """Discover, load and merge the runs under ``paths``; build the tables.
+
+    Returns:
+        ``{"runs": [Run], "markdown": str, "summary_csv": str, "category_csv": str}``.
+    """
+    runs = merge_shards([load_run(d) for d in discover_runs(paths)])
+    return {
+        "runs": runs,
+        "markdown": markdown_tables(runs, ci),
+        "summary_csv": _csv(summary_rows(runs, ci), SUMMARY_COLUMNS),
+        "category_csv": _csv(category_rows(runs, ci), CATEGORY_COLUMNS),
+    }
+
+
+def write_report(paths: Sequence[str | Path], out_dir: str | Path | None = None, ci: str = "t") -> dict[str, Any]:
+    """:func:`build_report`, then write ``report.md``, ``report.csv`` and
+    ``report_per_category.csv`` into ``out_dir`` (default: the first path given).
+
+    Returns:
+        :func:`build_report`'s dict plus ``"files"``: the written paths.
+    """
+    rep = build_report(paths, ci)
+    out = Path(out_dir) if out_dir is not None else Path(paths[0])
+    out.mkdir(parents=True, exist_ok=True)
+    files = {"markdown": out / "report.md", "summary_csv": out / "report.csv", "category_csv": out / "report_per_category.csv"}
+    for k, p in files.items():
+        p.write_text(rep[k])
+    rep["files"] = files
+    return rep

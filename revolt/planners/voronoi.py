@@ -1,0 +1,533 @@
+"""The paper's intermediate planner: an online Voronoi local graph (§III-E, Fig. 5–6).
+
+Per update, over the mapper's window of the last ``W`` frames:
+
+1. the obstacle points are projected along ``z`` into a 2D scatter :math:`P` and
+   down-sampled on a ``scatter_voxel_m`` grid;
+2. DBSCAN (:math:`\\varepsilon` = ``eps_m``, ``min_samples``) clusters :math:`P`; noise
+   points (label −1) are dropped as spurious depth;
+3. every cluster's convex hull is a **clique**; each detected object (fused over the
+   window) is attached to a clique whose hull contains it or lies within ``attach_m`` of
+   it (the one with the nearest obstacle point, when several do);
+4. the Voronoi diagram of the clustered points (the dual of their Delaunay
+   triangulation) approximates the generalised Voronoi diagram (medial axis) of the
+   obstacles. A Voronoi vertex :math:`v` is kept as a navigable **vertex** when its
+   clearance :math:`c(v) = \\min_{p \\in P} \\lVert v - p \\rVert \\ge r` (the agent radius)
+   and it lies inside the window's observed free area (the union of the frames' scan
+   polygons). A Voronoi edge :math:`(a, b)` between generators :math:`p, q` has clearance
+   :math:`\\operatorname{dist}(p, \\overline{ab})` (both generators are nearest along the
+   whole edge), and is kept when that is :math:`\\ge r`;
+5. an admissible edge that leaves the observed area (its far end unobserved, or an
+   unbounded ridge) becomes a black **ghost** at the point where it leaves;
+6. vertices are thinned to a ``vertex_spacing_m`` spacing (non-maximum suppression by
+   clearance; edges are re-mapped to the surviving vertex), ghosts to ``ghost_spacing_m``.
+
+Sub-goals are handed to the controller as relative ``(x, y)`` in the robot's base frame.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import cv2
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError, Voronoi, cKDTree
+from sklearn.cluster import DBSCAN
+
+from revolt.core import Planner
+from revolt.planners.graph_types import Clique, Ghost, LocalGraph, ObservedObject
+from revolt.planners.mapper import Mapper, ObjectWindow, rasterize_scans
+from revolt.registries import PLANNERS
+from revolt.types import AgentContext, Detection, Observations, Pose2D, wrap_angle
+
+FreeFn = Callable[[np.ndarray], np.ndarray]
+
+
+# -- geometry helpers -------------------------------------------------------------------------
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull ``(K, 2)`` of ``(N, 2)`` points.
+
+    Degenerate sets do not raise: one distinct point gives ``(1, 2)``, collinear points
+    the two extreme points ``(2, 2)``.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(p) <= 2:
+        return np.unique(p, axis=0)
+    try:
+        return p[ConvexHull(p).vertices]
+    except (QhullError, ValueError):
+        p = np.unique(p, axis=0)
+        if len(p) <= 2:
+            return p
+        c = p.mean(0)
+        _, _, vt = np.linalg.svd(p - c, full_matrices=False)
+        t = (p - c) @ vt[0]
+        return p[[int(np.argmin(t)), int(np.argmax(t))]]
+
+
+def polygon_distance(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Distance of points ``(M, 2)`` to a convex CCW polygon ``(K, 2)`` (0 inside), metres.
+
+    A 1- or 2-point "polygon" is a point or a segment.
+    """
+    q = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    poly = np.asarray(poly, dtype=np.float64).reshape(-1, 2)
+    if len(poly) == 0:
+        return np.full(len(q), np.inf)
+    a = poly
+    b = np.roll(poly, -1, axis=0) if len(poly) > 2 else poly[::-1] if len(poly) == 2 else poly
+    d = np.stack([segment_distance(q, a[i], b[i]) for i in range(len(a))], 1).min(1)
+    if len(poly) > 2:
+        e = b - a
+        rel = q[:, None, :] - a[None]
+        cross = e[None, :, 0] * rel[..., 1] - e[None, :, 1] * rel[..., 0]
+        d[(cross >= -1e-12).all(1)] = 0.0
+    return d
+
+
+def segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of points ``q`` ``(..., 2)`` to the segment ``a b`` (broadcasting), metres."""
+    ab = b - a
+    den = np.maximum(np.sum(ab * ab, -1), 1e-18)
+    t = np.clip(np.sum((q - a) * ab, -1) / den, 0.0, 1.0)
+    return np.linalg.norm(q - (a + t[..., None] * ab), axis=-1)
+
+
+def thin_points(xy: np.ndarray, spacing_m: float, priority: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Greedy non-maximum suppression: keep points in decreasing ``priority``, dropping
+    every point within ``spacing_m`` of one already kept.
+
+    Returns ``(keep, group)``: indices of the kept points and, for every input, the index
+    (into ``keep``) of the kept point that suppressed it (itself if kept).
+    """
+    n = len(xy)
+    if n == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    if spacing_m <= 0 or n == 1:
+        return np.arange(n), np.arange(n)
+    nbrs = cKDTree(xy).query_ball_point(xy, spacing_m, return_sorted=False)
+    group = np.full(n, -1, np.int64)
+    keep: list[int] = []
+    for i in np.argsort(-priority, kind="stable"):
+        if group[i] >= 0:
+            continue
+        k = len(keep)
+        keep.append(int(i))
+        nb = np.asarray(nbrs[i], dtype=np.int64)
+        nb = nb[group[nb] < 0]
+        group[nb] = k
+        group[i] = k
+    return np.asarray(keep, np.int64), group
+
+
+def attach_objects(cliques: list[Clique], objects: Sequence[ObservedObject], attach_m: float) -> None:
+    """Attach every object to one clique whose hull is within ``attach_m`` of it.
+
+    Among those, the clique with an obstacle point nearest to the object wins (a room's
+    walls form a clique whose hull encloses everything in the room; the furniture's own
+    clique is nearer by its points).
+    """
+    if not cliques or not objects:
+        return
+    xy = np.array([o.position[:2] for o in objects], dtype=np.float64)
+    hull_d = np.stack([polygon_distance(c.hull, xy) for c in cliques], 1)
+    pt_d = np.stack([
+        np.linalg.norm(np.asarray(c.points)[None] - xy[:, None], axis=2).min(1)
+        if c.points is not None and len(c.points) else hull_d[:, i]
+        for i, c in enumerate(cliques)
+    ], 1)
+    pt_d = np.where(hull_d <= attach_m, pt_d, np.inf)
+    best = pt_d.argmin(1)
+    for i, o in enumerate(objects):
+        if np.isfinite(pt_d[i, best[i]]):
+            cliques[best[i]].objects.append(o)
+
+
+# -- the graph construction (pure function; the planner adds the window) -----------------------
+def build_local_graph(
+    points_xy: np.ndarray,
+    radius_m: float = 0.18,
+    eps_m: float = 0.25,
+    min_samples: int = 4,
+    free_fn: FreeFn | None = None,
+    objects: Sequence[ObservedObject] = (),
+    attach_m: float = 0.5,
+    vertex_spacing_m: float = 0.5,
+    ghost_spacing_m: float = 1.0,
+    ghost_max_m: float = 3.0,
+    step_m: float = 0.1,
+    step: int = 0,
+) -> LocalGraph:
+    """Voronoi local graph of a 2D obstacle scatter (steps 2–6 of the module docstring).
+
+    Args:
+        points_xy: ``(N, 2)`` obstacle scatter, episode frame, metres (non-finite rows dropped).
+        radius_m: agent radius :math:`r`: minimum vertex and edge clearance, metres.
+        eps_m: DBSCAN neighbourhood radius :math:`\\varepsilon`, metres.
+        min_samples: DBSCAN core-point neighbour count (the point itself included).
+        free_fn: ``(M, 2) -> (M,) bool``, whether a position is inside the observed free
+            area; ``None`` accepts every position within the scatter's bounding box
+            enlarged by ``ghost_max_m``.
+        objects: detected objects (episode frame) to attach to cliques.
+        attach_m: an object attaches to a clique whose hull is within this, metres.
+        vertex_spacing_m: minimum spacing of the kept vertices (non-maximum suppression by
+            clearance; 0 keeps all), metres.
+        ghost_spacing_m: minimum spacing of the ghosts, metres.
+        ghost_max_m: how far an unbounded ridge is followed looking for the end of the
+            observed area, metres.
+        step_m: sampling step along edges when locating ghosts, metres.
+        step: the step index to stamp on the graph.
+
+    Returns:
+        A :class:`LocalGraph`; empty or partial for degenerate input (no points, fewer
+        than ``min_samples``, collinear points, all noise), never an exception.
+    """
+    objects = list(objects)
+    graph = LocalGraph(step=step, objects=objects)
+    p = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+    p = p[np.isfinite(p).all(1)]
+    if len(p) == 0:
+        return graph
+    if free_fn is None:
+        lo, hi = p.min(0) - ghost_max_m, p.max(0) + ghost_max_m
+
+        def free_fn(q: np.ndarray) -> np.ndarray:  # noqa: F811 - the default area
+            return ((q >= lo) & (q <= hi)).all(-1)
+
+    labels = DBSCAN(eps=eps_m, min_samples=min_samples, algorithm="kd_tree").fit_predict(p)
+    clustered = labels >= 0
+    if not clustered.any():
+        return graph
+    # cliques
+    order = np.argsort(labels, kind="stable")
+    ls = labels[order]
+    starts = np.flatnonzero(np.r_[True, ls[1:] != ls[:-1]])
+    ends = np.r_[starts[1:], len(ls)]
+    for s, e in zip(starts, ends):
+        if ls[s] < 0:
+            continue
+        cp = p[order[s:e]]
+        graph.cliques.append(Clique(id=len(graph.cliques), hull=convex_hull(cp), centroid=cp.mean(0), n_points=len(cp),
+                                    points=cp))
+    attach_objects(graph.cliques, objects, attach_m)
+    # Voronoi of the clustered points
+    g = p[clustered]
+    if len(g) < 3:
+        return graph
+    try:
+        vor = Voronoi(g)
+    except (QhullError, ValueError):
+        return graph  # collinear / coincident generators: cliques only
+    vv = vor.vertices
+    if len(vv) == 0:
+        return graph
+    rv = np.asarray(vor.ridge_vertices, dtype=np.int64).reshape(-1, 2)
+    rp = np.asarray(vor.ridge_points, dtype=np.int64).reshape(-1, 2)
+    # a Voronoi vertex is equidistant from the generators of every ridge it ends: its
+    # clearance is the distance to any of them (no nearest-neighbour search needed)
+    clear = np.full(len(vv), np.inf)
+    for j in (0, 1):
+        m = rv[:, j] >= 0
+        clear[rv[m, j]] = np.linalg.norm(vv[rv[m, j]] - g[rp[m, 0]], axis=1)
+    finite = np.isfinite(vv).all(1) & (np.abs(vv) < 1e6).all(1)
+    inside = np.zeros(len(vv), bool)
+    inside[finite] = free_fn(vv[finite])
+    ok = finite & (clear >= radius_m) & inside
+    # ridges with both ends finite: clearance = distance of a generator to the segment
+    both = (rv >= 0).all(1)
+    seg_clear = np.full(len(rv), np.inf)
+    if both.any():
+        a, b = vv[rv[both, 0]], vv[rv[both, 1]]
+        seg_clear[both] = segment_distance(g[rp[both, 0]], a, b)
+    edge_ok = both & (seg_clear >= radius_m)
+    full = edge_ok & ok[np.maximum(rv[:, 0], 0)] & ok[np.maximum(rv[:, 1], 0)]
+    edges = rv[full]
+    # ghosts: admissible ridges from a kept vertex into the unobserved area
+    ghost_pts: list[np.ndarray] = []
+    ghost_dir: list[np.ndarray] = []
+    ghost_v: list[int] = []
+    centre = g.mean(0)
+
+    def leave_point(a: np.ndarray, d: np.ndarray, length: float) -> np.ndarray | None:
+        n = max(int(math.ceil(length / step_m)), 1)
+        ts = np.linspace(0.0, length, n + 1)[1:]
+        q = a[None] + ts[:, None] * d[None]
+        fr = free_fn(q)
+        out = np.flatnonzero(~fr)
+        if len(out) == 0:
+            return None
+        i = int(out[0])
+        return a if i == 0 else q[i - 1]
+
+    # finite ridges with exactly one kept end whose other end is unobserved
+    fin_c = np.flatnonzero(edge_ok & (ok[rv[:, 0]] != ok[rv[:, 1]]))
+    for r in fin_c:
+        i0, i1 = rv[r]
+        a_i, b_i = (i0, i1) if ok[i0] else (i1, i0)
+        if not finite[b_i] or inside[b_i]:
+            continue  # the far end is observed: it failed on clearance, it is not unexplored
+        a, b = vv[a_i], vv[b_i]
+        length = float(np.linalg.norm(b - a))
+        if length < 1e-9:
+            continue
+        d = (b - a) / length
+        q = leave_point(a, d, min(length, ghost_max_m))
+        if q is not None:
+            ghost_pts.append(q)
+            ghost_dir.append(d)
+            ghost_v.append(int(a_i))
+    # unbounded ridges from a kept vertex
+    inf_r = np.flatnonzero(~both)
+    if len(inf_r):
+        a_idx = rv[inf_r].max(1)
+        inf_r = inf_r[(a_idx >= 0) & ok[np.maximum(a_idx, 0)]]
+    for r in inf_r:
+        a_i = int(rv[r].max())
+        p0, p1 = rp[r]
+        t = g[p1] - g[p0]
+        nt = float(np.linalg.norm(t))
+        if nt < 1e-12:
+            continue
+        n = np.array([-t[1], t[0]]) / nt
+        mid = (g[p0] + g[p1]) / 2.0
+        d = n * (1.0 if np.dot(mid - centre, n) >= 0 else -1.0)
+        a = vv[a_i]
+        # along an unbounded ridge the clearance is smallest at the generators' midpoint,
+        # if the ridge still passes it: then the gap must fit the agent
+        if np.dot(mid - a, d) > 0 and nt / 2.0 < radius_m:
+            continue
+        q = leave_point(a, d, ghost_max_m)
+        if q is not None:
+            ghost_pts.append(q)
+            ghost_dir.append(d)
+            ghost_v.append(a_i)
+    # thinning + re-indexing
+    kept = np.flatnonzero(ok)
+    if len(kept):
+        rep, grp = thin_points(vv[kept], vertex_spacing_m, clear[kept])
+        new_of_old = np.full(len(vv), -1, np.int64)
+        new_of_old[kept] = grp
+        graph.vertices = vv[kept][rep]
+        graph.clearance = clear[kept][rep]
+        if len(edges):
+            e = new_of_old[edges]
+            e = e[(e[:, 0] != e[:, 1])]
+            e = np.unique(np.sort(e, 1), axis=0) if len(e) else e
+            graph.edges = e.reshape(-1, 2).astype(np.int64)
+        if ghost_pts:
+            gp = np.array(ghost_pts)
+            gkeep, _ = thin_points(gp, ghost_spacing_m, np.linalg.norm(gp - gp.mean(0), axis=1))
+            for i in sorted(gkeep.tolist()):
+                graph.ghosts.append(Ghost(position=gp[i], vertex=int(new_of_old[ghost_v[i]]), direction=ghost_dir[i]))
+    return graph
+
+
+# -- the planner ---------------------------------------------------------------------------
+@PLANNERS.register("voronoi")
+class VoronoiPlanner(Planner):
+    """Online Voronoi local graph over a rolling window (paper §III-E).
+
+    Args:
+        window_steps: ``W``, frames in the window (the paper's fixed step).
+        voxel_m: 3D voxel of the per-frame down-sampling, metres.
+        scatter_voxel_m: 2D grid of the window's obstacle scatter before DBSCAN, metres.
+        stride: depth pixels used every ``stride`` in each direction.
+        obstacle_min_z_m: obstacle height band, lower end, metres.
+        obstacle_max_z_m: obstacle height band, upper end (robot height + margin), metres.
+        eps_m: DBSCAN neighbourhood radius, metres.
+        min_samples: DBSCAN core-point count.
+        radius_m: minimum clearance of vertices and edges; ``None`` = the agent's radius.
+        free_resolution_m: cell of the observed-free-area raster, metres.
+        attach_m: object-to-hull attachment distance, metres.
+        vertex_spacing_m: vertex thinning grid, metres.
+        ghost_spacing_m: ghost thinning grid, metres.
+        ghost_max_m: how far unbounded ridges are followed, metres.
+        view_min_m: closest next-best-view distance to a clique's hull, metres.
+        view_max_m: farthest next-best-view distance to a clique's hull, metres.
+    """
+
+    def __init__(
+        self,
+        window_steps: int = 30,
+        voxel_m: float = 0.05,
+        scatter_voxel_m: float = 0.1,
+        stride: int = 2,
+        obstacle_min_z_m: float = 0.1,
+        obstacle_max_z_m: float = 0.98,
+        eps_m: float = 0.25,
+        min_samples: int = 4,
+        radius_m: float | None = None,
+        free_resolution_m: float = 0.1,
+        attach_m: float = 0.5,
+        vertex_spacing_m: float = 0.5,
+        ghost_spacing_m: float = 1.0,
+        ghost_max_m: float = 3.0,
+        view_min_m: float = 0.5,
+        view_max_m: float = 2.0,
+        **unused: Any,
+    ) -> None:
+        for name, v in (("eps_m", eps_m), ("scatter_voxel_m", scatter_voxel_m), ("free_resolution_m", free_resolution_m)):
+            if not v > 0:
+                raise ValueError(f"planner voronoi: {name} must be > 0, got {v!r}")
+        if int(min_samples) < 1:
+            raise ValueError(f"planner voronoi: min_samples must be >= 1, got {min_samples!r}")
+        self.mapper = Mapper(window_steps, voxel_m, obstacle_min_z_m, obstacle_max_z_m, stride=stride,
+                             scatter_voxel_m=scatter_voxel_m)
+        self.objects = ObjectWindow(window_steps)
+        self.scatter_voxel_m = float(scatter_voxel_m)
+        self.eps_m = float(eps_m)
+        self.min_samples = int(min_samples)
+        self._radius = radius_m
+        self.radius_m = 0.18 if radius_m is None else float(radius_m)
+        self.free_resolution_m = float(free_resolution_m)
+        self.attach_m = float(attach_m)
+        self.vertex_spacing_m = float(vertex_spacing_m)
+        self.ghost_spacing_m = float(ghost_spacing_m)
+        self.ghost_max_m = float(ghost_max_m)
+        self.view_min_m = float(view_min_m)
+        self.view_max_m = float(view_max_m)
+        self.graph = LocalGraph()
+        self.free_mask = np.zeros((0, 0), np.uint8)
+        self.free_origin = np.zeros(2)
+        self._views: list[tuple[np.ndarray, list[np.ndarray]]] = []
+
+    def reset(self, context: AgentContext) -> None:
+        super().reset(context)
+        if self._radius is None:
+            self.radius_m = float(context.agent_radius_m)
+        self.mapper.reset(context.camera)
+        self.objects.reset()
+        self.graph = LocalGraph()
+        self.free_mask = np.zeros((0, 0), np.uint8)
+        self._views = []
+
+    # -- observed area -------------------------------------------------------------------
+    def is_observed_free(self, xy: np.ndarray) -> np.ndarray:
+        """Whether episode-frame points ``(M, 2)`` lie in the window's observed free area."""
+        q = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        if self.free_mask.size == 0:
+            return np.zeros(len(q), bool)
+        ij = np.floor((q - self.free_origin) / self.free_resolution_m).astype(np.int64)
+        h, w = self.free_mask.shape
+        inb = (ij[:, 0] >= 0) & (ij[:, 0] < w) & (ij[:, 1] >= 0) & (ij[:, 1] < h)
+        out = np.zeros(len(q), bool)
+        out[inb] = self.free_mask[ij[inb, 1], ij[inb, 0]] > 0
+        return out
+
+    def _rebuild_free_mask(self) -> None:
+        ext = self.mapper.extent(margin_m=2 * self.free_resolution_m)
+        if ext is None:
+            self.free_mask = np.zeros((0, 0), np.uint8)
+            return
+        r = self.free_resolution_m
+        self.free_origin = np.floor(np.array(ext[:2]) / r) * r
+        w = int(math.ceil((ext[2] - self.free_origin[0]) / r)) + 1
+        h = int(math.ceil((ext[3] - self.free_origin[1]) / r)) + 1
+        mask = rasterize_scans(self.mapper.window, self.free_origin, r, (h, w))
+        # erode one cell: the polygons' chords between adjacent bins overshoot obstacle edges
+        self.free_mask = cv2.erode(mask, np.ones((3, 3), np.uint8))
+
+    # -- the contract --------------------------------------------------------------------
+    def update(
+        self, obs: Observations, pose: Pose2D, detections: Sequence[Detection] = (), pitch_rad: float = 0.0
+    ) -> LocalGraph:
+        """Integrate one frame and rebuild the local graph over the window.
+
+        Args:
+            obs: observations (``depth`` used).
+            pose: episode-frame pose (GPS + compass).
+            detections: this frame's detections (base-frame positions).
+            pitch_rad: camera pitch, positive up, radians.
+
+        Returns:
+            The new :class:`LocalGraph` (also kept as :attr:`graph`).
+        """
+        self.mapper.integrate(obs["depth"], pose, pitch_rad)
+        self.objects.add(detections, pose)
+        self._rebuild_free_mask()
+        self.graph = build_local_graph(
+            self.mapper.obstacles_xy(),
+            radius_m=self.radius_m,
+            eps_m=self.eps_m,
+            min_samples=self.min_samples,
+            free_fn=self.is_observed_free,
+            objects=self.objects.fused(),
+            attach_m=self.attach_m,
+            vertex_spacing_m=self.vertex_spacing_m,
+            ghost_spacing_m=self.ghost_spacing_m,
+            ghost_max_m=self.ghost_max_m,
+            step_m=self.free_resolution_m,
+            step=self.mapper.steps - 1,
+        )
+        return self.graph
+
+    def subgoal(self, target_xy: Any, pose: Pose2D) -> np.ndarray:
+        """A node or point as a sub-goal ``(x, y)`` in the robot's base frame, metres.
+
+        ``target_xy`` may be an episode-frame ``(2,)`` point, a :class:`Ghost`, an
+        :class:`ObservedObject`, a vertex index of the current graph, or a :class:`Clique`
+        (its :meth:`next_best_view` position).
+        """
+        if isinstance(target_xy, Clique):
+            v = self.next_best_view(target_xy, pose)
+            xy = np.array([v.x, v.y])
+        elif isinstance(target_xy, Ghost):
+            xy = np.asarray(target_xy.position, dtype=np.float64)[:2]
+        elif isinstance(target_xy, ObservedObject):
+            xy = np.asarray(target_xy.position, dtype=np.float64)[:2]
+        elif isinstance(target_xy, (int, np.integer)):
+            xy = self.graph.vertices[int(target_xy)]
+        else:
+            xy = np.asarray(target_xy, dtype=np.float64).reshape(-1)[:2]
+        return pose.to_local(xy)
+
+    def next_best_view(self, clique: Clique, pose: Pose2D) -> Pose2D:
+        """A view pose around ``clique``, seen from a free vertex (paper §III-F).
+
+        Candidates are the graph's vertices whose distance to the clique's hull is in
+        ``[view_min_m, view_max_m]`` (else points on a ring around the hull with enough
+        clearance in the observed area). The one that sees the clique from the direction
+        most different from every earlier view of it (the robot's current position
+        included) wins, less 0.1 per metre of travel; the pose faces the clique centroid.
+
+        Returns:
+            An episode-frame :class:`Pose2D`; the current position facing the clique when
+            no candidate exists.
+        """
+        c = np.asarray(clique.centroid, dtype=np.float64)
+        hist = None
+        for cen, views in self._views:
+            if np.linalg.norm(cen - c) < 1.0:
+                hist = views
+                break
+        if hist is None:
+            hist = []
+            self._views.append((c, hist))
+        seen = [pose.xy] + hist
+        cand = np.zeros((0, 2))
+        if len(self.graph.vertices):
+            dh = polygon_distance(clique.hull, self.graph.vertices)
+            cand = self.graph.vertices[(dh >= self.view_min_m) & (dh <= self.view_max_m)]
+        if len(cand) == 0:
+            hull = np.asarray(clique.hull, dtype=np.float64).reshape(-1, 2)
+            rad = float(np.max(np.linalg.norm(hull - c, axis=1))) if len(hull) else 0.0
+            ang = np.linspace(-math.pi, math.pi, 16, endpoint=False)
+            ring = c + (rad + (self.view_min_m + self.view_max_m) / 2) * np.stack([np.cos(ang), np.sin(ang)], 1)
+            okm = self.is_observed_free(ring)
+            pts = self.mapper.obstacles_xy()
+            if len(pts) and okm.any():
+                dist, _ = cKDTree(pts).query(ring, k=1)
+                okm &= dist >= self.radius_m
+            cand = ring[okm]
+        if len(cand) == 0:
+            return Pose2D(pose.x, pose.y, math.atan2(c[1] - pose.y, c[0] - pose.x))
+        dirs = np.arctan2(cand[:, 1] - c[1], cand[:, 0] - c[0])
+        gaps = np.full(len(cand), math.pi)
+        for s in seen:
+            a = math.atan2(s[1] - c[1], s[0] - c[0])
+            gaps = np.minimum(gaps, np.abs(np.vectorize(wrap_angle)(dirs - a)))
+        score = gaps - 0.1 * np.linalg.norm(cand - pose.xy, axis=1)
+        best = cand[int(np.argmax(score))]
+        hist.append(best.copy())
+        return Pose2D(float(best[0]), float(best[1]), math.atan2(c[1] - best[1], c[0] - best[0]))

@@ -1,0 +1,139 @@
+"""The YOLO detector on a tiny Darknet network written by the test (real OpenCV loading,
+pre-processing, box decoding and NMS)."""
+import math
+import struct
+
+import numpy as np
+import pytest
+
+import revolt.detectors  # noqa: F401  (registers the built-in detectors)
+from revolt.detectors.yolo import decode_yolo_outputs, letterbox, nms
+from revolt.registries import DETECTORS
+from revolt.types import AgentContext, CameraIntrinsics, CameraModel
+
+# 64x64 input -> 32x32 max-pool (2x2 grid of per-channel maxima) -> 1x1 conv -> [yolo], 2 classes.
+CFG = """[net]
+width=64
+height=64
+channels=3
+
+[maxpool]
+size=32
+stride=32
+padding=0
+
+[convolutional]
+filters=7
+size=1
+stride=1
+pad=0
+activation=linear
+
+[yolo]
+mask=0
+anchors=16,16
+classes=2
+num=1
+"""
+
+
+def write_net(tmp_path):
+    """Conv outputs per cell (channels = max R, G, B in [0, 1]):
+    tx = ty = 0 (cell centre), tw = th = ln 2 (box = 2 x anchor = 32 px of the input),
+    objectness logit 20 R - 10, class logits 10 G - 5 ("potted plant") and 10 B - 5 ("chair")."""
+    f = 7
+    b = np.zeros(f, np.float32)
+    w = np.zeros((f, 3), np.float32)
+    b[2] = b[3] = math.log(2.0)
+    w[4, 0], b[4] = 20.0, -10.0
+    w[5, 1], b[5] = 10.0, -5.0
+    w[6, 2], b[6] = 10.0, -5.0
+    cfg, weights, names = tmp_path / "tiny.cfg", tmp_path / "tiny.weights", tmp_path / "tiny.names"
+    cfg.write_text(CFG)
+    with open(weights, "wb") as fh:  # darknet: major, minor, revision, seen (uint64 for >= 0.2), then layers
+        fh.write(struct.pack("<iiiQ", 0, 2, 0, 0))
+        fh.write(b.tobytes())
+        fh.write(w.tobytes())
+    names.write_text("potted plant\nchair\n")
+    return cfg, weights, names
+
+
+CAM = CameraModel(CameraIntrinsics(128, 96, 79.0), height_m=0.88, min_depth_m=0.5, max_depth_m=5.0)
+
+
+def build(tmp_path, **kw):
+    cfg, weights, names = write_net(tmp_path)
+    det = DETECTORS.build({"type": "yolo", "cfg_path": str(cfg), "weights_path": str(weights),
+                           "names_path": str(names), **kw})
+    det.reset(AgentContext(target="chair", camera=CAM))
+    return det
+
+
+def image():
+    rgb = np.zeros((96, 128, 3), np.uint8)
+    rgb[0:48, 0:64] = (255, 255, 0)  # top-left quadrant: R (object) + G (class 0 = potted plant)
+    rgb[48:96, 64:128] = (255, 0, 255)  # bottom-right: R + B (class 1 = chair)
+    depth = np.full((96, 128), 4.0, np.float32)
+    depth[0:48, 0:64] = 2.0
+    depth[48:96, 64:128] = 1.5
+    return {"rgb": rgb, "depth": depth}
+
+
+def test_tiny_network_detections_plain_resize(tmp_path):
+    det = build(tmp_path)
+    out = sorted(det.detect(image()), key=lambda d: d.box)
+    assert [d.category for d in out] == ["plant", "chair"]  # "potted plant" maps to plant (alias)
+    sig = 1 / (1 + math.exp(-5.0))
+    obj = 1 / (1 + math.exp(-10.0))
+    for d in out:
+        assert d.score == pytest.approx(sig * obj, rel=1e-4)
+    # cell centres (0.25, 0.25) and (0.75, 0.75), size 0.5 of the input -> the image quadrants
+    assert out[0].box == (0, 0, 64, 48)
+    assert out[1].box == (64, 48, 128, 96)
+    # 3D position from the box's depth: the plant quadrant at 2 m, up-left; the chair at 1.5 m, down-right
+    assert out[0].position[0] == pytest.approx(2.0) and out[0].position[1] > 0 and out[0].position[2] > CAM.height_m
+    assert out[1].position[0] == pytest.approx(1.5) and out[1].position[1] < 0 and out[1].position[2] < CAM.height_m
+    assert out[1].mask[48:96, 64:128].all() and out[1].mask.sum() == 48 * 64
+
+
+def test_tiny_network_letterbox(tmp_path):
+    det = build(tmp_path, letterbox=True, conf_threshold=0.5)
+    boxes, scores, cls = det.forward(image()["rgb"])
+    # 128x96 -> scale 0.5, 64x48 on the 64x64 canvas with 8 px grey bars (grey alone scores 0.25 < 0.5).
+    # A 32 px canvas box maps back to x = (x_c - 0) / 0.5, y = (y_c - 8) / 0.5, clipped to the image.
+    order = np.argsort(boxes[:, 0])
+    assert cls[order].tolist() == [0, 1]
+    assert np.allclose(boxes[order[0]], [0, 0, 64, (32 - 8) / 0.5])  # top clipped from -16
+    assert np.allclose(boxes[order[1]], [64, (32 - 8) / 0.5, 128, 96])  # bottom clipped from 112
+
+
+def test_decode_crafted_output_and_nms():
+    out = np.zeros((4, 7), np.float32)
+    out[0] = [0.5, 0.5, 0.25, 0.5, 0.9, 0.1, 0.8]  # class 1 at the centre, 0.25 x 0.5 of the input
+    out[1] = [0.52, 0.5, 0.25, 0.5, 0.9, 0.05, 0.6]  # a weaker duplicate
+    out[2] = [0.1, 0.1, 0.1, 0.1, 0.9, 0.3, 0.0]  # class 0, corner
+    out[3] = [0.9, 0.9, 0.1, 0.1, 0.1, 0.1, 0.05]  # below the threshold
+    boxes, scores, cls = decode_yolo_outputs([out], image_size=(200, 100), net_size=(64, 64), conf_threshold=0.25)
+    assert len(boxes) == 3
+    assert np.allclose(boxes[0], [75, 25, 125, 75]) and cls[0] == 1 and scores[0] == pytest.approx(0.8)
+    assert np.allclose(boxes[2], [10, 5, 30, 15]) and cls[2] == 0
+    keep = nms(boxes, scores, cls, 0.25, 0.45)
+    assert sorted(keep.tolist()) == [0, 2]
+    # letterbox mapping: 200x100 into 64x64 -> s = 0.32, pad (0, 16)
+    canvas, s, pad = letterbox(np.zeros((100, 200, 3), np.uint8), (64, 64))
+    assert canvas.shape == (64, 64, 3) and s == pytest.approx(0.32) and pad == (0, 16)
+    b2, _, _ = decode_yolo_outputs([out[:1]], (200, 100), (64, 64), 0.25, (s, pad))
+    assert np.allclose(b2[0], [(32 - 8) / s, (32 - 16 - 16) / s, (32 + 8) / s, (32 + 16 - 16) / s])
+
+
+def test_missing_files_are_named(tmp_path):
+    det = DETECTORS.build({"type": "yolo"})  # builds: the config is valid without files
+    with pytest.raises(ValueError, match="detector.cfg_path"):
+        det.reset(AgentContext(target="chair", camera=CAM))
+    cfg, weights, names = write_net(tmp_path)
+    with pytest.raises(FileNotFoundError, match="detector.weights_path"):
+        DETECTORS.build({"type": "yolo", "cfg_path": str(cfg), "weights_path": str(tmp_path / "nope.weights"),
+                         "names_path": str(names)})
+    with pytest.raises(ValueError, match="category_map"):
+        DETECTORS.build({"type": "yolo", "cfg_path": str(cfg), "weights_path": str(weights), "names_path": str(names),
+                         "category_map": {"chair": "spaceship"}})

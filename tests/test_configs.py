@@ -1,0 +1,82 @@
+"""Every option of every config group composes, and every component config builds."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import OmegaConf
+
+from revolt.agents.base import build_agent
+from revolt.plugins import load_plugins
+from revolt.registries import ALL
+
+CONF = Path(__file__).resolve().parents[1] / "revolt" / "conf"
+KIND_GROUPS = ["simulator", "detector", "prior", "reasoner", "planner", "controller", "agent"]
+
+
+def options(group: str) -> list[str]:
+    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
+
+
+def all_group_options() -> list[tuple[str, str]]:
+    return [(g, o) for g in KIND_GROUPS for o in options(g)]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _plugins():
+    load_plugins(force=True)
+
+
+def test_every_kind_group_has_options():
+    for g in KIND_GROUPS:
+        assert options(g), f"conf/{g}/ has no option"
+    assert options("experiment") and options("sweep") and options("paths") and options("hydra")
+
+
+@pytest.mark.parametrize("group,option", all_group_options())
+def test_option_composes_and_builds(group: str, option: str, compose):
+    cfg = compose("eval", [f"{group}={option}"])
+    node = cfg[group]
+    assert node.type in ALL[group], ALL[group].unknown_message(node.type)
+    if group == "agent":
+        build_agent(cfg)
+    elif group == "simulator":
+        sim = ALL[group].build(node)
+        sim.close()
+    else:
+        ALL[group].build(node)
+
+
+@pytest.mark.parametrize("experiment", options("experiment"))
+def test_experiment_composes(experiment: str, compose):
+    cfg = compose("eval", [f"experiment={experiment}"], return_hydra_config=True)
+    text = (CONF / "experiment" / f"{experiment}.yaml").read_text()
+    assert text.startswith("# @package _global_"), "experiments override the global config"
+    assert "revolt-eval" in text.splitlines()[1] or "revolt-eval" in text[:400], "header carries its command"
+    OmegaConf.to_container(cfg, resolve=False)
+
+
+@pytest.mark.parametrize("variant", options("ablation"))
+def test_ablation_variant_composes_and_builds(variant: str, compose):
+    cfg = compose("eval", [f"ablation={variant}"], return_hydra_config=True)
+    ALL["prior"].build(cfg.prior)
+    ALL["reasoner"].build(cfg.reasoner)
+    expected = {"no_priors": ("uniform", "uct"), "no_bonus": ("revolt", "uct_no_bonus"),
+                "no_distance": ("revolt", "uct_no_distance"), "cooccurrence": ("cooccurrence", "uct"),
+                "full": ("revolt", "uct")}[variant]
+    choices = cfg.hydra.runtime.choices
+    assert (choices["prior"], choices["reasoner"]) == expected
+
+
+@pytest.mark.parametrize("sweep", options("sweep"))
+def test_sweep_composes(sweep: str, compose):
+    cfg = compose("eval", [f"sweep={sweep}"], return_hydra_config=True)
+    assert cfg.hydra.sweeper.params, f"sweep {sweep} sets no sweeper params"
+
+
+@pytest.mark.parametrize("config_name", ["eval", "train", "dataset", "bench"])
+def test_top_level_configs_compose(config_name: str, compose):
+    cfg = compose(config_name)
+    assert "paths" in cfg and cfg.task_name == config_name
+    GlobalHydra.instance().clear()
