@@ -44,6 +44,10 @@ def test_typo_in_a_type_names_kind_value_and_registered(cli_env: dict, tmp_path)
 
 
 def test_multirun_writes_one_dir_per_job(cli_env: dict, tmp_path):
-    out = run(["revolt-bench", "-m", "only=[]", "seed=1,2", "--cfg", "job"], cli_env, tmp_path)
+    out = run(["revolt-dataset", "-m", f"out={tmp_path / 'ds'}", "split=a,b", "houses=1", "episodes_per_house=1",
+               "n_rooms=3", "progress=false", f"hydra.sweep.dir={tmp_path / 'sweep'}"], cli_env, tmp_path)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.count("seed:") == 2
+    jobs = sorted(p.name for p in (tmp_path / "sweep").iterdir() if p.is_dir())
+    assert len(jobs) == 2 and jobs[0].startswith("0_") and jobs[1].startswith("1_")
+    for split in ("a", "b"):
+        assert (tmp_path / "ds" / split / "episodes.json.gz").is_file()

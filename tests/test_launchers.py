@@ -40,10 +40,11 @@ def _env(tmp_path: Path, **extra: str) -> dict[str, str]:
     return env
 
 
-def _ablation_sweep(tmp_path: Path, episodes: Path, *launcher: str, env: dict[str, str] | None = None) -> Path:
+def _ablation_sweep(tmp_path: Path, episodes: Path, *launcher: str, env: dict[str, str] | None = None,
+                   base: tuple[str, ...] = ("experiment=ablation",)) -> Path:
     sweep = tmp_path / "sweep"
     cmd = [
-        "revolt-eval", "-m", "experiment=ablation", f"ablation={','.join(JOBS)}",
+        "revolt-eval", "-m", *base, f"ablation={','.join(JOBS)}",
         f"episodes_path={episodes}", "episodes=1", "eval.max_steps=30", "eval.progress=false", "eval.workers=1",
         f"hydra.sweep.dir={sweep}", "hydra.sweep.subdir=${hydra.job.num}", *launcher,
     ]
@@ -89,9 +90,11 @@ def test_ray_launcher_runs_the_ablation_sweep_on_a_local_ray_instance(tmp_path: 
     # The launcher's ray.init starts a local Ray instance with 2 CPUs for the sweep and stops it
     # at the end; HOME keeps Ray's ~/.ray files in tmp_path.
     env = _env(tmp_path, HOME=str(tmp_path / "home"), RAY_TMPDIR=str(ray_tmp))
+    # experiment=ablation pins the joblib launcher's n_jobs, a key the Ray launcher's schema
+    # rejects; the same sweep is spelled out here (its agent and task name, the variants).
     sweep = _ablation_sweep(
         tmp_path, tiny_episodes, "hydra/launcher=ray_local", "hydra.launcher.ray.init.num_cpus=2",
-        f"hydra.launcher.ray.init._temp_dir={ray_tmp}", env=env,
+        f"hydra.launcher.ray.init._temp_dir={ray_tmp}", env=env, base=("agent=revolt", "task_name=ablation"),
     )
     _check_jobs(sweep)
     assert any(ray_tmp.glob("session_*")), "the jobs did not run on a Ray instance"

@@ -2,3 +2,4 @@
 from revolt.agents import random  # noqa: F401  (random baseline)
 from revolt.agents import oracle  # noqa: F401  (shortest-path oracle, the upper bound)
 from revolt.agents import revolt  # noqa: F401  (the ReVoLT hierarchy)
+from revolt.agents import frontier  # noqa: F401  (distance-weighted frontier exploration baseline)

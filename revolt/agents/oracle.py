@@ -9,7 +9,7 @@ followed exactly; the oracle therefore plans in the lattice of poses the actions
 
 .. math::
     g = \\sum \\text{forward distance} + \\epsilon\\,\\#\\text{turns},\\qquad
-    h(x, y) = \\gamma\\, D(x, y),
+    h(x, y) = \\gamma\\, D(x, y),\\qquad \\gamma = 1,
 
 where :math:`D` is the navigation grid's geodesic distance field to the episode's view points
 (an 8-connected upper bound of the true geodesic, at most 8 % above it). A lattice pose is a
@@ -53,8 +53,10 @@ class OracleAgent(Agent):
     Args:
         turn_cost_m: :math:`\\epsilon`, the cost of a turn in metres of path (a tie-break:
             path length first, then fewer turns).
-        heuristic_weight: :math:`\\gamma`.
+        heuristic_weight: :math:`\\gamma` (1: :math:`D` slightly over-estimates, so the search is
+            focused and within a few per cent of the lattice optimum; < 1 searches far more).
         max_expansions: A* budget per plan; beyond it the way-point follower is used.
+        key_resolution_m: lattice poses closer than this (same heading) count as one, metres.
         seed: unused (the oracle is deterministic).
     """
 

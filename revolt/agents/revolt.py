@@ -90,7 +90,7 @@ class ReVoLTAgent(Agent):
         self.detector = DETECTORS.build(_need(detector, "detector"), seed=self.seed)
         self.planner = PLANNERS.build(_need(planner, "planner"))
         self.controller = CONTROLLERS.build(_need(controller, "controller"))
-        self.reasoner = REASONERS.build(_need(reasoner, "reasoner"))
+        self.reasoner = REASONERS.build(_need(reasoner, "reasoner"), seed=self.seed)
         self.prior = PRIORS.build(prior) if prior else None
         self.graph_kwargs = dict(graph or {})
         self.initial_turns = int(initial_turns)

@@ -134,6 +134,7 @@ class AStarController(Controller):
         self._last_pose: Pose2D | None = None
         self._last_action: int | None = None
         self._queue: deque[int] = deque()
+        self._blocked = set()
         self.collisions = 0
         self._collisions_in_row = 0
         self._best = math.inf
@@ -151,6 +152,7 @@ class AStarController(Controller):
         self._goal = None
         self._last_pose = None
         self._last_action = None
+        self._blocked: set[tuple[int, int, int]] = set()
         self._new_goal()
 
     def _new_goal(self) -> None:
@@ -190,13 +192,22 @@ class AStarController(Controller):
         pts = pose.xy + ahead * np.stack([np.cos(angs), np.sin(angs)], 1)
         self.grid.mark_occupied(pts, radius_m=self.grid.resolution_m)
 
+    @staticmethod
+    def _key(xy: np.ndarray, yaw: float) -> tuple[int, int, int]:
+        """A (5 cm cell, 5° heading) pair."""
+        return (int(round(xy[0] / 0.05)), int(round(xy[1] / 0.05)), int(round(yaw / math.radians(5.0))) % 72)
+
     def _on_collision(self, pose: Pose2D) -> None:
         self.collisions += 1
         self._collisions_in_row += 1
-        # something is right ahead, closer than the step (below the depth range or the view)
-        self._mark_ahead(pose)
-        if self._collisions_in_row >= self.recovery_after and not self._queue:
-            self._queue.extend(self._recovery(pose))
+        # this step is blocked from here (something below the depth range or out of view)
+        assert self._last_pose is not None
+        self._blocked.add(self._key(self._last_pose.xy, self._last_pose.yaw))
+        if self._collisions_in_row >= self.recovery_after:
+            # stuck: put the blockage on the map and turn away
+            self._mark_ahead(pose)
+            if not self._queue:
+                self._queue.extend(self._recovery(pose))
 
     def _recovery(self, pose: Pose2D) -> list[int]:
         """Turn towards the side with more clearance (90°), then try a step."""
@@ -266,18 +277,47 @@ class AStarController(Controller):
         if self._queue:
             return self._queue.popleft()
         a = self._plan_action(pose, goal, tolerance_m)
-        if a == int(Action.MOVE_FORWARD) and not self._step_free(pose):
-            # the map says the step is blocked where the path says go: put the blockage on the
-            # map (as a collision would) and re-plan once; if the new plan still goes ahead,
-            # try it - a real collision is detected on the next call
-            self._mark_ahead(pose)
-            a = self._plan_action(pose, goal, tolerance_m)
+        if a in (int(Action.MOVE_FORWARD), int(Action.TURN_LEFT), int(Action.TURN_RIGHT)) and (
+            self._blocked or not self._feasible(pose, pose.yaw)
+        ):
+            a = self._detour(pose, goal, tolerance_m)
         return a
+
+    def _feasible(self, pose: Pose2D, yaw: float) -> bool:
+        """A forward step at ``yaw`` neither collided here before nor runs into the map's obstacles."""
+        return self._key(pose.xy, yaw) not in self._blocked and self._step_free(pose, yaw)
+
+    def _detour(self, pose: Pose2D, goal: np.ndarray, tolerance_m: float) -> int:
+        """Steering with blocked steps: of the headings reachable by turns, within 90° of the
+        way-point's direction, the feasible one nearest to it wins (forward if it is the
+        current heading and within the tolerance, or the only choice); if none is feasible,
+        the blockage goes on the map and the path is re-planned."""
+        assert self.waypoint is not None
+        d = self.waypoint - pose.xy
+        want = math.atan2(d[1], d[0])
+        if abs(wrap_angle(pose.yaw - want)) <= self.turn_tolerance_rad and self._feasible(pose, pose.yaw):
+            return int(Action.MOVE_FORWARD)
+        n = max(int(round(math.pi / self.turn_rad)), 1)
+        best: tuple[float, int] | None = None
+        k_best = 0
+        for k in range(-n + 1, n + 1):
+            h = pose.yaw + k * self.turn_rad
+            err = abs(wrap_angle(h - want))
+            if err <= math.pi / 2 + 1e-6 and self._feasible(pose, h):
+                cand = (err, abs(k))
+                if best is None or cand < best:
+                    best, k_best = cand, k
+        if best is not None:
+            if k_best == 0:
+                return int(Action.MOVE_FORWARD)
+            return int(Action.TURN_LEFT) if k_best > 0 else int(Action.TURN_RIGHT)
+        self._mark_ahead(pose)
+        return self._plan_action(pose, goal, tolerance_m)
 
     def _plan_action(self, pose: Pose2D, goal: np.ndarray, tolerance_m: float) -> int:
         self.grid.ensure_contains(pose.xy, pose.xy)
         kw = dict(goal_tolerance_m=tolerance_m * 0.8, unknown_ok=True, unknown_cost=self.unknown_cost,
-                  proximity_m=self.proximity_m, proximity_cost=self.proximity_cost)
+                  proximity_m=self.proximity_m, proximity_cost=self.proximity_cost, escape_m=self.inflation_m)
         path = self.grid.plan(pose.xy, goal, self.inflation_m, **kw)
         if path is None:  # squeeze: plan with the bare radius less a cell
             path = self.grid.plan(pose.xy, goal, max(self.radius_m - self.grid.resolution_m, 0.0), **kw)
@@ -299,7 +339,7 @@ class AStarController(Controller):
         self.failure = reason
         return int(Action.STOP)
 
-    def _step_free(self, pose: Pose2D) -> bool:
+    def _step_free(self, pose: Pose2D, yaw: float | None = None) -> bool:
         """Whether the forward step keeps out of obstacles: every sample along it has
         clearance above the radius less a cell, or at least does not get closer to an
         obstacle than the robot already is (so it can leave a tight spot)."""
@@ -308,8 +348,9 @@ class AStarController(Controller):
         here = self.grid.world_to_cell(pose.xy)
         c0 = float(c[here[0], here[1]]) if self.grid.in_grid(here) else 0.0
         limit = max(self.radius_m - self.grid.resolution_m, 0.0)
+        yaw = pose.yaw if yaw is None else yaw
         for t in np.linspace(0.25, 1.0, 4):
-            q = pose.xy + t * self.forward_step_m * np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
+            q = pose.xy + t * self.forward_step_m * np.array([math.cos(yaw), math.sin(yaw)])
             rc = self.grid.world_to_cell(q)
             if not self.grid.in_grid(rc) or occ[rc[0], rc[1]]:
                 return False

@@ -819,6 +819,8 @@ def _run_pool(cfg: dict[str, Any], run_dir: Path, units: list[Unit], emit: Calla
     emitted: dict[int, set[int]] = {uid: set() for uid in range(len(units))}
     pending = list(range(len(units)))[::-1]  # pop() gives unit 0 first
     finished: set[int] = set()
+    ready: set[int] = set()
+    early_deaths = 0
     next_wid = 0
 
     def spawn() -> None:
@@ -850,6 +852,14 @@ def _run_pool(cfg: dict[str, Any], run_dir: Path, units: list[Unit], emit: Calla
                         continue
                     uid = holding.pop(wid, None)
                     del procs[wid], inbox[wid]
+                    if wid not in ready:
+                        early_deaths += 1
+                        if early_deaths >= 2:
+                            raise RuntimeError(
+                                f"eval worker processes die at start-up (exit code {p.exitcode}); with "
+                                f"eval.start_method={start_method} the main module is imported again in every "
+                                "worker, so a script calling run_from_config must guard it with "
+                                "`if __name__ == '__main__':`")
                     if uid is not None and uid not in finished:
                         _fail_rest(units[uid], emitted[uid], f"worker process died (exit code {p.exitcode})", emit)
                         finished.add(uid)
@@ -859,6 +869,7 @@ def _run_pool(cfg: dict[str, Any], run_dir: Path, units: list[Unit], emit: Calla
             if kind == "fatal":
                 raise RuntimeError(f"worker {wid} could not build the simulator/agent: {uid}\n{payload}")
             if kind == "ready":
+                ready.add(wid)
                 give(wid)
             elif kind == "record":
                 emitted[uid].add(int(payload["index"]))

@@ -366,6 +366,8 @@ class OccupancyGrid:
         unknown_cost: float = 1.0,
         proximity_m: float = 0.0,
         proximity_cost: float = 0.0,
+        escape_m: float = 0.0,
+        escape_cost: float = 3.0,
     ) -> np.ndarray | None:
         """Shortest 8-connected path on the traversable cells (Dijkstra: A* with a zero
         heuristic, scikit-image's C ``MCP_Geometric``), stopping at the first goal cell.
@@ -384,6 +386,10 @@ class OccupancyGrid:
             unknown_cost: cost factor of an unknown cell.
             proximity_m: clearance below which the proximity cost applies, metres.
             proximity_cost: extra cost factor at zero clearance.
+            escape_m: cells within this of the start that are inside the inflation but not
+                occupied are passable at ``escape_cost`` (a robot standing in a tight spot can
+                still leave it), metres.
+            escape_cost: cost factor of those cells.
 
         Returns:
             ``(N, 2)`` episode-frame cell centres from start to goal, or ``None`` if no
@@ -401,6 +407,14 @@ class OccupancyGrid:
         if not self.in_grid(s):
             return None
         cost[s[0], s[1]] = 1.0
+        if escape_m > 0:
+            k = int(math.ceil(escape_m / self.resolution_m))
+            r0, r1 = max(s[0] - k, 0), min(s[0] + k + 1, self.shape[0])
+            c0, c1 = max(s[1] - k, 0), min(s[1] + k + 1, self.shape[1])
+            rr, cc = np.mgrid[r0:r1, c0:c1]
+            near = (np.hypot(rr - s[0], cc - s[1]) * self.resolution_m <= escape_m) & ~self.occupied[r0:r1, c0:c1]
+            sub = cost[r0:r1, c0:c1]
+            sub[near & ~np.isfinite(sub)] = escape_cost
         g = np.asarray(goal_xy, dtype=np.float64)
         top = self.origin + np.array([self.shape[1], self.shape[0]]) * self.resolution_m
         g = np.clip(g, self.origin + self.resolution_m / 2, top - self.resolution_m / 2)

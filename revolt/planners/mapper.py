@@ -112,17 +112,26 @@ class MapperStep:
     scatter_keys: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     scatter_sum: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     scatter_n: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    _polygons: dict = field(default_factory=dict, repr=False, compare=False)
 
     def scan_polygon(self, shrink_m: float = 0.0) -> np.ndarray:
         """``(K + 1, 2)`` episode-frame polygon of the observed free area (camera first).
 
         Bins with no range collapse onto the camera. ``shrink_m`` shortens every ray
-        (so the obstacle surface itself is not painted free).
+        (so the obstacle surface itself is not painted free). Cached per ``shrink_m``:
+        do not modify the array.
         """
+        hit = self._polygons.get(shrink_m)
+        if hit is not None:
+            return hit
         r = np.maximum(self.scan_ranges - shrink_m, 0.0)
         x, y = self.pose.x, self.pose.y
-        ends = np.stack([x + r * np.cos(self.scan_angles), y + r * np.sin(self.scan_angles)], -1)
-        return np.concatenate([[[x, y]], ends], 0)
+        poly = np.empty((len(r) + 1, 2))
+        poly[0] = (x, y)
+        poly[1:, 0] = x + r * np.cos(self.scan_angles)
+        poly[1:, 1] = y + r * np.sin(self.scan_angles)
+        self._polygons[shrink_m] = poly
+        return poly
 
 
 class Mapper:
@@ -325,10 +334,9 @@ class Mapper:
         """``(xmin, ymin, xmax, ymax)`` of the window's poses and scans, or ``None`` if empty."""
         if not self.window:
             return None
-        pts = [s.scan_polygon() for s in self.window]
-        p = np.concatenate(pts, 0)
-        return (float(p[:, 0].min() - margin_m), float(p[:, 1].min() - margin_m),
-                float(p[:, 0].max() + margin_m), float(p[:, 1].max() + margin_m))
+        lo = np.min([s.scan_polygon().min(0) for s in self.window], 0)
+        hi = np.max([s.scan_polygon().max(0) for s in self.window], 0)
+        return (float(lo[0] - margin_m), float(lo[1] - margin_m), float(hi[0] + margin_m), float(hi[1] + margin_m))
 
 
 def rasterize_scans(

@@ -32,7 +32,8 @@ from typing import Any
 
 import cv2
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError, Voronoi, cKDTree
+from scipy.spatial import Delaunay, QhullError, cKDTree
+import sklearn
 from sklearn.cluster import DBSCAN
 
 from revolt.core import Planner
@@ -46,24 +47,27 @@ FreeFn = Callable[[np.ndarray], np.ndarray]
 
 # -- geometry helpers -------------------------------------------------------------------------
 def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Counter-clockwise convex hull ``(K, 2)`` of ``(N, 2)`` points.
+    """Counter-clockwise convex hull ``(K, 2)`` of ``(N, 2)`` points (``cv2.convexHull``).
 
     Degenerate sets do not raise: one distinct point gives ``(1, 2)``, collinear points
     the two extreme points ``(2, 2)``.
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(p) >= 3:
+        idx = cv2.convexHull(p.astype(np.float32), returnPoints=False)
+        h = p[idx.reshape(-1)] if idx is not None else p[:0]
+        if len(h) >= 3:
+            x, y = h[:, 0], h[:, 1]
+            area2 = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+            if abs(area2) > 1e-12:
+                return h if area2 > 0 else h[::-1]
+    p = np.unique(p, axis=0)
     if len(p) <= 2:
-        return np.unique(p, axis=0)
-    try:
-        return p[ConvexHull(p).vertices]
-    except (QhullError, ValueError):
-        p = np.unique(p, axis=0)
-        if len(p) <= 2:
-            return p
-        c = p.mean(0)
-        _, _, vt = np.linalg.svd(p - c, full_matrices=False)
-        t = (p - c) @ vt[0]
-        return p[[int(np.argmin(t)), int(np.argmax(t))]]
+        return p
+    c = p.mean(0)
+    _, _, vt = np.linalg.svd(p - c, full_matrices=False)
+    t = (p - c) @ vt[0]
+    return p[[int(np.argmin(t)), int(np.argmax(t))]]
 
 
 def polygon_distance(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -107,18 +111,83 @@ def thin_points(xy: np.ndarray, spacing_m: float, priority: np.ndarray) -> tuple
     if spacing_m <= 0 or n == 1:
         return np.arange(n), np.arange(n)
     nbrs = cKDTree(xy).query_ball_point(xy, spacing_m, return_sorted=False)
-    group = np.full(n, -1, np.int64)
+    group = [-1] * n
     keep: list[int] = []
-    for i in np.argsort(-priority, kind="stable"):
+    for i in np.argsort(-np.asarray(priority), kind="stable").tolist():
         if group[i] >= 0:
             continue
         k = len(keep)
-        keep.append(int(i))
-        nb = np.asarray(nbrs[i], dtype=np.int64)
-        nb = nb[group[nb] < 0]
-        group[nb] = k
+        keep.append(i)
+        for j in nbrs[i]:
+            if group[j] < 0:
+                group[j] = k
         group[i] = k
-    return np.asarray(keep, np.int64), group
+    return np.asarray(keep, np.int64), np.asarray(group, np.int64)
+
+
+def voronoi_from_delaunay(g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The Voronoi diagram of ``g`` ``(N, 2)`` as the dual of its Delaunay triangulation.
+
+    A Voronoi vertex is the circumcentre :math:`u` of a Delaunay triangle :math:`(a, b, c)`,
+
+    .. math::
+        u = a + \\frac{1}{D}\\big(c'_y\\lVert b'\\rVert^2 - b'_y\\lVert c'\\rVert^2,\\;
+                          b'_x\\lVert c'\\rVert^2 - c'_x\\lVert b'\\rVert^2\\big),\\quad
+        b' = b - a,\\; c' = c - a,\\; D = 2(b'_x c'_y - b'_y c'_x),
+
+    its clearance the circumradius :math:`\\lVert u - a\\rVert` (no point is nearer: the
+    empty-circle property). Two triangles sharing an edge give a Voronoi ridge between
+    their vertices, with the edge's end points as its generators; a triangle edge on the
+    hull gives an unbounded ridge.
+
+    Returns:
+        ``(vertices (T, 2), clearance (T,), ridge_vertices (R, 2), ridge_points (R, 2),
+        ridge_opposite (R,))``: vertex indices (-1 = unbounded in the second column),
+        generator indices, and the generator opposite the edge in the first triangle.
+
+    Raises:
+        QhullError: collinear or coincident points.
+    """
+    tri = Delaunay(g)
+    sx, nb = tri.simplices, tri.neighbors
+    a, b, c = g[sx[:, 0]], g[sx[:, 1]], g[sx[:, 2]]
+    b1, c1 = b - a, c - a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = 2.0 * (b1[:, 0] * c1[:, 1] - b1[:, 1] * c1[:, 0])
+        bb, cc = np.sum(b1 * b1, 1), np.sum(c1 * c1, 1)
+        ux = (c1[:, 1] * bb - b1[:, 1] * cc) / d
+        uy = (b1[:, 0] * cc - c1[:, 0] * bb) / d
+    vv = a + np.stack([ux, uy], 1)
+    clear = np.hypot(ux, uy)
+    rvs, rps, ros = [], [], []
+    idx = np.arange(len(sx))
+    for k in range(3):  # the edge opposite local vertex k, shared with neighbour nb[:, k]
+        j = nb[:, k]
+        m = (j > idx) | (j < 0)
+        rvs.append(np.stack([idx[m], np.where(j[m] < 0, -1, j[m])], 1))
+        rps.append(np.stack([sx[m, (k + 1) % 3], sx[m, (k + 2) % 3]], 1))
+        ros.append(sx[m, k])
+    return vv, clear, np.concatenate(rvs), np.concatenate(rps), np.concatenate(ros)
+
+
+def leave_points(a: np.ndarray, d: np.ndarray, length: np.ndarray, free_fn: FreeFn,
+                 step_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where rays ``a + t d`` (``t ≤ length``) leave the free area, sampled every ``step_m``.
+
+    Returns ``(points (C, 2), found (C,))``: the last free sample before the first
+    non-free one (``a`` itself if the first sample is out), and whether a ray left at all.
+    """
+    n = max(int(math.ceil(float(length.max()) / step_m)), 1)
+    ts = step_m * np.arange(1, n + 1)
+    tt = np.minimum(ts[None, :], length[:, None])
+    q = a[:, None, :] + tt[..., None] * d[:, None, :]
+    fr = free_fn(q.reshape(-1, 2)).reshape(len(a), n)
+    live = ts[None, :] < length[:, None] + step_m  # samples beyond the length repeat its end
+    out = ~fr & live
+    found = out.any(1)
+    first = out.argmax(1)
+    prev = q[np.arange(len(a)), np.maximum(first - 1, 0)]
+    return np.where((first == 0)[:, None], a, prev), found
 
 
 def attach_objects(cliques: list[Clique], objects: Sequence[ObservedObject], attach_m: float) -> None:
@@ -158,6 +227,7 @@ def build_local_graph(
     ghost_max_m: float = 3.0,
     step_m: float = 0.1,
     step: int = 0,
+    dbscan_algorithm: str = "ball_tree",
 ) -> LocalGraph:
     """Voronoi local graph of a 2D obstacle scatter (steps 2–6 of the module docstring).
 
@@ -178,6 +248,8 @@ def build_local_graph(
             observed area, metres.
         step_m: sampling step along edges when locating ghosts, metres.
         step: the step index to stamp on the graph.
+        dbscan_algorithm: scikit-learn's neighbour search for DBSCAN (``ball_tree`` measured
+            fastest on window scatters; ``kd_tree``, ``brute``, ``auto``).
 
     Returns:
         A :class:`LocalGraph`; empty or partial for degenerate input (no points, fewer
@@ -195,7 +267,8 @@ def build_local_graph(
         def free_fn(q: np.ndarray) -> np.ndarray:  # noqa: F811 - the default area
             return ((q >= lo) & (q <= hi)).all(-1)
 
-    labels = DBSCAN(eps=eps_m, min_samples=min_samples, algorithm="kd_tree").fit_predict(p)
+    with sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
+        labels = DBSCAN(eps=eps_m, min_samples=min_samples, algorithm=dbscan_algorithm).fit_predict(p)
     clustered = labels >= 0
     if not clustered.any():
         return graph
@@ -211,25 +284,16 @@ def build_local_graph(
         graph.cliques.append(Clique(id=len(graph.cliques), hull=convex_hull(cp), centroid=cp.mean(0), n_points=len(cp),
                                     points=cp))
     attach_objects(graph.cliques, objects, attach_m)
-    # Voronoi of the clustered points
+    # Voronoi of the clustered points, as the dual of their Delaunay triangulation
     g = p[clustered]
     if len(g) < 3:
         return graph
     try:
-        vor = Voronoi(g)
+        vv, clear, rv, rp, ro = voronoi_from_delaunay(g)
     except (QhullError, ValueError):
         return graph  # collinear / coincident generators: cliques only
-    vv = vor.vertices
     if len(vv) == 0:
         return graph
-    rv = np.asarray(vor.ridge_vertices, dtype=np.int64).reshape(-1, 2)
-    rp = np.asarray(vor.ridge_points, dtype=np.int64).reshape(-1, 2)
-    # a Voronoi vertex is equidistant from the generators of every ridge it ends: its
-    # clearance is the distance to any of them (no nearest-neighbour search needed)
-    clear = np.full(len(vv), np.inf)
-    for j in (0, 1):
-        m = rv[:, j] >= 0
-        clear[rv[m, j]] = np.linalg.norm(vv[rv[m, j]] - g[rp[m, 0]], axis=1)
     finite = np.isfinite(vv).all(1) & (np.abs(vv) < 1e6).all(1)
     inside = np.zeros(len(vv), bool)
     inside[finite] = free_fn(vv[finite])
@@ -238,70 +302,53 @@ def build_local_graph(
     both = (rv >= 0).all(1)
     seg_clear = np.full(len(rv), np.inf)
     if both.any():
-        a, b = vv[rv[both, 0]], vv[rv[both, 1]]
-        seg_clear[both] = segment_distance(g[rp[both, 0]], a, b)
+        seg_clear[both] = segment_distance(g[rp[both, 0]], vv[rv[both, 0]], vv[rv[both, 1]])
     edge_ok = both & (seg_clear >= radius_m)
     full = edge_ok & ok[np.maximum(rv[:, 0], 0)] & ok[np.maximum(rv[:, 1], 0)]
     edges = rv[full]
     # ghosts: admissible ridges from a kept vertex into the unobserved area
-    ghost_pts: list[np.ndarray] = []
-    ghost_dir: list[np.ndarray] = []
-    ghost_v: list[int] = []
-    centre = g.mean(0)
-
-    def leave_point(a: np.ndarray, d: np.ndarray, length: float) -> np.ndarray | None:
-        n = max(int(math.ceil(length / step_m)), 1)
-        ts = np.linspace(0.0, length, n + 1)[1:]
-        q = a[None] + ts[:, None] * d[None]
-        fr = free_fn(q)
-        out = np.flatnonzero(~fr)
-        if len(out) == 0:
-            return None
-        i = int(out[0])
-        return a if i == 0 else q[i - 1]
-
-    # finite ridges with exactly one kept end whose other end is unobserved
-    fin_c = np.flatnonzero(edge_ok & (ok[rv[:, 0]] != ok[rv[:, 1]]))
-    for r in fin_c:
-        i0, i1 = rv[r]
-        a_i, b_i = (i0, i1) if ok[i0] else (i1, i0)
-        if not finite[b_i] or inside[b_i]:
-            continue  # the far end is observed: it failed on clearance, it is not unexplored
-        a, b = vv[a_i], vv[b_i]
-        length = float(np.linalg.norm(b - a))
-        if length < 1e-9:
-            continue
-        d = (b - a) / length
-        q = leave_point(a, d, min(length, ghost_max_m))
-        if q is not None:
-            ghost_pts.append(q)
-            ghost_dir.append(d)
-            ghost_v.append(int(a_i))
-    # unbounded ridges from a kept vertex
-    inf_r = np.flatnonzero(~both)
-    if len(inf_r):
-        a_idx = rv[inf_r].max(1)
-        inf_r = inf_r[(a_idx >= 0) & ok[np.maximum(a_idx, 0)]]
-    for r in inf_r:
-        a_i = int(rv[r].max())
-        p0, p1 = rp[r]
-        t = g[p1] - g[p0]
-        nt = float(np.linalg.norm(t))
-        if nt < 1e-12:
-            continue
-        n = np.array([-t[1], t[0]]) / nt
-        mid = (g[p0] + g[p1]) / 2.0
-        d = n * (1.0 if np.dot(mid - centre, n) >= 0 else -1.0)
-        a = vv[a_i]
-        # along an unbounded ridge the clearance is smallest at the generators' midpoint,
-        # if the ridge still passes it: then the gap must fit the agent
-        if np.dot(mid - a, d) > 0 and nt / 2.0 < radius_m:
-            continue
-        q = leave_point(a, d, ghost_max_m)
-        if q is not None:
-            ghost_pts.append(q)
-            ghost_dir.append(d)
-            ghost_v.append(a_i)
+    starts_i: list[np.ndarray] = []
+    dirs: list[np.ndarray] = []
+    lens: list[np.ndarray] = []
+    # (a) finite ridges with exactly one kept end whose other end is unobserved (not merely blocked)
+    fc = np.flatnonzero(edge_ok & (ok[np.maximum(rv[:, 0], 0)] != ok[np.maximum(rv[:, 1], 0)]))
+    if len(fc):
+        a_i = np.where(ok[rv[fc, 0]], rv[fc, 0], rv[fc, 1])
+        b_i = np.where(ok[rv[fc, 0]], rv[fc, 1], rv[fc, 0])
+        sel = finite[b_i] & ~inside[b_i]
+        a_i, b_i = a_i[sel], b_i[sel]
+        dv = vv[b_i] - vv[a_i]
+        ln = np.linalg.norm(dv, axis=1)
+        sel = ln > 1e-9
+        starts_i.append(a_i[sel])
+        dirs.append(dv[sel] / ln[sel, None])
+        lens.append(np.minimum(ln[sel], ghost_max_m))
+    # (b) unbounded ridges (Delaunay hull edges) from a kept vertex, pointing away from the
+    # triangle's third point; the gap between the two generators must fit the agent if the
+    # ridge passes between them
+    uc = np.flatnonzero(~both)
+    uc = uc[ok[rv[uc, 0]]] if len(uc) else uc
+    if len(uc):
+        a_i = rv[uc, 0]
+        p0, p1, po = g[rp[uc, 0]], g[rp[uc, 1]], g[ro[uc]]
+        t = p1 - p0
+        nt = np.linalg.norm(t, axis=1)
+        sel = nt > 1e-12
+        n = np.stack([-t[:, 1], t[:, 0]], 1) / np.maximum(nt, 1e-12)[:, None]
+        mid = (p0 + p1) / 2.0
+        n = n * np.where(np.sum((mid - po) * n, 1) >= 0, 1.0, -1.0)[:, None]
+        passes_mid = np.sum((mid - vv[a_i]) * n, 1) > 0
+        sel &= ~(passes_mid & (nt / 2.0 < radius_m))
+        starts_i.append(a_i[sel])
+        dirs.append(n[sel])
+        lens.append(np.full(int(sel.sum()), ghost_max_m))
+    ghost_v = np.concatenate(starts_i) if starts_i else np.zeros(0, np.int64)
+    ghost_pts = np.zeros((0, 2))
+    ghost_dir = np.zeros((0, 2))
+    if len(ghost_v):
+        ghost_pts, found = leave_points(vv[ghost_v], np.concatenate(dirs), np.concatenate(lens), free_fn, step_m)
+        ghost_dir = np.concatenate(dirs)[found]
+        ghost_pts, ghost_v = ghost_pts[found], ghost_v[found]
     # thinning + re-indexing
     kept = np.flatnonzero(ok)
     if len(kept):
@@ -315,8 +362,8 @@ def build_local_graph(
             e = e[(e[:, 0] != e[:, 1])]
             e = np.unique(np.sort(e, 1), axis=0) if len(e) else e
             graph.edges = e.reshape(-1, 2).astype(np.int64)
-        if ghost_pts:
-            gp = np.array(ghost_pts)
+        if len(ghost_pts):
+            gp = ghost_pts
             gkeep, _ = thin_points(gp, ghost_spacing_m, np.linalg.norm(gp - gp.mean(0), axis=1))
             for i in sorted(gkeep.tolist()):
                 graph.ghosts.append(Ghost(position=gp[i], vertex=int(new_of_old[ghost_v[i]]), direction=ghost_dir[i]))
@@ -345,6 +392,7 @@ class VoronoiPlanner(Planner):
         ghost_max_m: how far unbounded ridges are followed, metres.
         view_min_m: closest next-best-view distance to a clique's hull, metres.
         view_max_m: farthest next-best-view distance to a clique's hull, metres.
+        dbscan_algorithm: scikit-learn's DBSCAN neighbour search (``ball_tree``, ``kd_tree``, ...).
     """
 
     def __init__(
@@ -365,6 +413,7 @@ class VoronoiPlanner(Planner):
         ghost_max_m: float = 3.0,
         view_min_m: float = 0.5,
         view_max_m: float = 2.0,
+        dbscan_algorithm: str = "ball_tree",
         **unused: Any,
     ) -> None:
         for name, v in (("eps_m", eps_m), ("scatter_voxel_m", scatter_voxel_m), ("free_resolution_m", free_resolution_m)):
@@ -387,6 +436,10 @@ class VoronoiPlanner(Planner):
         self.ghost_max_m = float(ghost_max_m)
         self.view_min_m = float(view_min_m)
         self.view_max_m = float(view_max_m)
+        if dbscan_algorithm not in ("auto", "ball_tree", "kd_tree", "brute"):
+            raise ValueError(f"planner voronoi: dbscan_algorithm must be auto, ball_tree, kd_tree or brute, "
+                             f"got {dbscan_algorithm!r}")
+        self.dbscan_algorithm = str(dbscan_algorithm)
         self.graph = LocalGraph()
         self.free_mask = np.zeros((0, 0), np.uint8)
         self.free_origin = np.zeros(2)
@@ -459,6 +512,7 @@ class VoronoiPlanner(Planner):
             ghost_max_m=self.ghost_max_m,
             step_m=self.free_resolution_m,
             step=self.mapper.steps - 1,
+            dbscan_algorithm=self.dbscan_algorithm,
         )
         return self.graph
 

@@ -1,6 +1,7 @@
 """Perspective RGB-D + semantic rendering of a house made of boxes (numpy, one core).
 
-The scene is what :mod:`revolt.scenes.house` describes: full-height walls (boxes of
+It stands in for habitat-sim's sensors in the paper's experiments (§IV: RGB, depth and
+semantic frames at the ObjectNav challenge settings). The scene is what :mod:`revolt.scenes.house` describes: full-height walls (boxes of
 their thickness, door gaps already cut out), a floor at ``z = 0``, a ceiling at the
 wall height, door lintels above the door openings, and every object as an axis-aligned
 3D box at its height. The renderer is an exact ray caster of a pinhole camera
@@ -30,24 +31,35 @@ wall distance is then :math:`s = (c - \\mathbf n\\cdot\\mathbf p) / (\\mathbf n\
 column (or pixel) and the vertical slab per row,
 :math:`s_{in} = \\max(s^x_0, s^y_0, s^z_0) \\le s_{out} = \\min(s^x_1, s^y_1, s^z_1)`, over the
 screen rectangle of each box that survives frustum, range and occlusion culling;
-the nearest hit wins (z-buffer in :math:`s`). Depth is clipped like habitat's sensor:
-:math:`t < t_{min} \\to 0`, :math:`t > t_{max} \\to t_{max}`.
+the nearest hit wins (z-buffer in :math:`s`).
+
+At :math:`\\theta = 0` the frame is rendered directly. A pitched frame is rendered on a
+*virtual* image (the same rows, ``S`` uniformly spaced :math:`q` columns at least as
+dense as the pixels of any row, so the same separable slab tests apply) and each pixel
+takes its nearest virtual column; the forward distance of a vertical plane
+:math:`x = X` is then rescaled from the sample's :math:`q_k` to the pixel's :math:`q`,
+:math:`s \\leftarrow s\\,(F_x + q_k R_x)/(F_x + q R_x)` (likewise for :math:`y = Y`; floors,
+ceilings and box tops depend on the row only), so depth is exact on every axis-aligned surface and
+only silhouette edges are placed to within half a pixel. Depth is clipped like
+habitat's sensor: :math:`t < t_{min} \\to 0`, :math:`t > t_{max} \\to t_{max}`.
 
 RGB is a per-material palette: category colours with one shade per face orientation
 (x-facing, y-facing, top, bottom), wall, floor and ceiling colours.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
+from typing import Any
 
 import cv2
 import numpy as np
 
 from revolt.scenes.house import House
-from revolt.types import CameraModel, OBJECTNAV_CATEGORIES
+from revolt.types import CameraModel
 
 # material slots of the background; boxes start at BOX_BASE with 4 faces each
 FLOOR, CEILING, VOID, WALL_X, WALL_Y, WALL_OBLIQUE = 0, 1, 2, 3, 4, 5
@@ -68,7 +80,6 @@ WALL_COLOUR = (205, 198, 186)
 FLOOR_COLOUR = (142, 116, 88)
 CEILING_COLOUR = (236, 236, 230)
 VOID_COLOUR = (0, 0, 0)
-assert set(CATEGORY_COLOURS) == set(OBJECTNAV_CATEGORIES)
 
 
 def category_colour(category: str) -> tuple[int, int, int]:
@@ -77,6 +88,14 @@ def category_colour(category: str) -> tuple[int, int, int]:
         return CATEGORY_COLOURS[category]
     h = hashlib.md5(category.encode()).digest()
     return (60 + h[0] % 180, 60 + h[1] % 180, 60 + h[2] % 180)
+
+
+#: Memory for the per-(camera, pitch, heading) depth factor tables of pitched frames, shared
+#: by all renderers of a process (2 pitches x 12 headings at 640x480 fit in it).
+FACTOR_CACHE_BYTES = 96 << 20
+_FACTOR_CACHE: OrderedDict[tuple[Any, ...], np.ndarray] = OrderedDict()
+#: Per-(camera, pitch) image geometry shared by all renderers (a few pitches per camera).
+_PITCH_CACHE: dict[tuple[Any, ...], "_PitchState"] = {}
 
 
 @dataclass
@@ -91,6 +110,7 @@ class _PitchState:
 
     rho: np.ndarray  # (H,) descent per unit forward distance, increasing with v
     inv_rho: np.ndarray  # (H,) 1/rho (±inf at rho = 0)
+    inv_rho32: np.ndarray  # (H,) float32 copy
     g: np.ndarray  # (H,) forward component of each row's rays
     inv_g: np.ndarray | None  # (H, 1) float32 (None at pitch 0)
     samples: np.ndarray  # (S,) q of the virtual columns
@@ -130,9 +150,6 @@ class Renderer:
         self._build_boxes(door_height_m)
         self._pitch_cache: dict[float, _PitchState] = {}
         self._pix_index = np.arange(self.H * self.W, dtype=np.intp).reshape(self.H, self.W)
-        self._factor_cache: OrderedDict[tuple[float, float], np.ndarray] = OrderedDict()
-        #: memory for the cached per-(pitch, yaw) depth factor tables, bytes
-        self.factor_cache_bytes = 64 << 20
 
     # -- scene arrays -----------------------------------------------------------------------
     def _build_walls(self) -> None:
@@ -188,6 +205,8 @@ class Renderer:
         self.boxes = np.asarray(boxes, float).reshape(-1, 6)
         self.box_sem = np.asarray(sem, np.int32)
         self._box_lo, self._box_hi = self.boxes[:, [0, 1]].copy(), self.boxes[:, [3, 4]].copy()
+        self._box_xy = np.stack([self.boxes[:, [0, 3]], self.boxes[:, [1, 4]]], 1)  # (N, 2, 2): (x0, x1), (y0, y1)
+        self._box_z = self.boxes[:, [5, 2]].copy()  # (N, 2): top, bottom
         h = self.camera.height_m
         # boxes whose height range holds the camera (inside them when over their footprint),
         # and boxes with no visible top/bottom face (spanning the camera height)
@@ -221,10 +240,27 @@ class Renderer:
 
     # -- per-pitch geometry -------------------------------------------------------------------------
     def _pitch(self, pitch: float) -> _PitchState:
+        """The pitch's image geometry: camera-only arrays shared per process, plus this
+        house's floor/ceiling distances."""
         key = round(float(pitch), 9)
         st = self._pitch_cache.get(key)
         if st is not None:
             return st
+        k = self.camera.intrinsics
+        ckey = (k.width, k.height, k.hfov_deg, key)
+        shared = _PITCH_CACHE.get(ckey)
+        if shared is None:
+            shared = _PITCH_CACHE[ckey] = self._camera_pitch(key)
+        rho = shared.rho
+        h, H = self.camera.height_m, self.ceiling_m
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s_fc = np.where(rho > 0, h * shared.inv_rho, np.where(rho < 0, (h - H) * shared.inv_rho, np.inf))
+        mat_fc = np.where(rho > 0, FLOOR, np.where(rho < 0, CEILING, VOID)).astype(np.int16)
+        st = dataclasses.replace(shared, s_fc=s_fc[:, None].astype(np.float32), mat_fc=mat_fc[:, None])
+        self._pitch_cache[key] = st
+        return st
+
+    def _camera_pitch(self, pitch: float) -> _PitchState:
         c, s = math.cos(pitch), math.sin(pitch)
         g = c + self.yc * s
         if g.min() <= 1e-6:
@@ -233,13 +269,11 @@ class Renderer:
                 f"(vertical FOV {2 * math.degrees(math.atan(self.yc.max())):.1f}°); keep |pitch| < 90° - VFOV/2"
             )
         rho = (self.yc * c - s) / g
-        h, H = self.camera.height_m, self.ceiling_m
         with np.errstate(divide="ignore", invalid="ignore"):
             inv_rho = 1.0 / rho
-            s_fc = np.where(rho > 0, h * inv_rho, np.where(rho < 0, (h - H) * inv_rho, np.inf))
-        mat_fc = np.where(rho > 0, FLOOR, np.where(rho < 0, CEILING, VOID)).astype(np.int16)
         vface = np.where(rho > 0, FACE_TOP, FACE_BOTTOM).astype(np.int16)
-        if key == 0.0:
+        q_pix = q_smp = None
+        if pitch == 0.0:
             samples, flat, inv_g = self.xc.copy(), None, None
             q_lo, dq = float(self.xc[0]), 1.0 / self.f
         else:
@@ -251,20 +285,22 @@ class Renderer:
             idx = np.clip(np.rint((qf - q_lo) / dq), 0, n - 1).astype(np.intp)
             flat = idx + (np.arange(self.H, dtype=np.intp) * n)[:, None]
             inv_g = (1.0 / g)[:, None].astype(np.float32)
-        st = _PitchState(rho, inv_rho, g, inv_g, samples, q_lo, dq, flat,
-                         s_fc[:, None].astype(np.float32), mat_fc[:, None], vface)
-        if flat is not None:
-            st.q_pix = qf.astype(np.float32)
-            st.q_smp = samples[idx].astype(np.float32)
-        self._pitch_cache[key] = st
-        return st
+            q_pix, q_smp = qf.astype(np.float32), samples[idx].astype(np.float32)
+        empty = np.zeros((self.H, 1), np.float32)
+        return _PitchState(rho, inv_rho, inv_rho.astype(np.float32), g, inv_g, samples, q_lo, dq, flat,
+                           empty, empty.astype(np.int16), vface, q_pix, q_smp)
 
     def _depth_factors(self, st: _PitchState, pitch: float, yaw: float) -> np.ndarray:
-        """``(3 H W,)`` float32: depth = s × factor, for (other, x-plane, y-plane) surfaces (cached)."""
-        key = (round(float(pitch), 9), round(float(yaw), 9))
-        hit = self._factor_cache.get(key)
+        """``(3 H W,)`` float32: depth = s × factor, for (other, x-plane, y-plane) surfaces.
+
+        Depends on the camera, the pitch and the heading only, so the tables are shared by
+        every renderer of the process (:data:`FACTOR_CACHE_BYTES`).
+        """
+        k = self.camera.intrinsics
+        key = (k.width, k.height, k.hfov_deg, round(float(pitch), 6), round(float(yaw), 6))
+        hit = _FACTOR_CACHE.get(key)
         if hit is not None:
-            self._factor_cache.move_to_end(key)
+            _FACTOR_CACHE.move_to_end(key)
             return hit
         c, sn = math.cos(yaw), math.sin(yaw)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -272,9 +308,9 @@ class Renderer:
             ky = (sn - st.q_smp * c) / (sn - st.q_pix * c)
         ig = np.broadcast_to(st.inv_g, kx.shape)
         table = np.stack([ig, kx * ig, ky * ig]).astype(np.float32).ravel()
-        self._factor_cache[key] = table
-        while len(self._factor_cache) * table.nbytes > self.factor_cache_bytes:
-            self._factor_cache.popitem(last=False)
+        _FACTOR_CACHE[key] = table
+        while len(_FACTOR_CACHE) > 1 and sum(t.nbytes for t in _FACTOR_CACHE.values()) > FACTOR_CACHE_BYTES:
+            _FACTOR_CACHE.popitem(last=False)
         return table
 
     # -- walls ------------------------------------------------------------------------------------------
@@ -371,7 +407,6 @@ class Renderer:
         """Z-buffer every visible box into the virtual image (slab test, see the module doc)."""
         eps = 1e-4
         h = self.camera.height_m
-        b = self.boxes
         FR = np.array([[F[0], R[0]], [F[1], R[1]]])
         fr = (self.box_corners - p) @ FR  # (N, 4, 2): forward, right of the footprint corners
         f = fr[..., 0]
@@ -403,48 +438,41 @@ class Renderer:
         k = k[near < wall_max]
         if k.size == 0:
             return
-        bk = b[k]
-        # horizontal slabs of every (box, column): (K, S)
+        # horizontal slabs of every (box, column), lanes x0, x1, y0, y1: (K, 2, 2, S)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            idx = 1.0 / (F[0] + q * R[0])
-            idy = 1.0 / (F[1] + q * R[1])
-            ax, bx = (bk[:, 0:1] - p[0]) * idx, (bk[:, 3:4] - p[0]) * idx
-            ay, by = (bk[:, 1:2] - p[1]) * idy, (bk[:, 4:5] - p[1]) * idy
-        sx0, sx1 = np.minimum(ax, bx), np.maximum(ax, bx)
-        sy0, sy1 = np.minimum(ay, by), np.maximum(ay, by)
-        sh0, sh1 = np.maximum(sx0, sy0), np.minimum(sx1, sy1)
+            inv = (1.0 / (F[:, None] + R[:, None] * q[None, :])).astype(np.float32)  # (2, S): 1/d_x, 1/d_y
+            T = (self._box_xy[k] - p[None, :, None]).astype(np.float32)[..., None] * inv[None, :, None, :]
+        lo, hi = T.min(2), T.max(2)  # (K, 2, S): entry / exit of the x and y slabs
+        sh0, sh1 = lo.max(1), hi.min(1)
+        # columns where the box is in front of the walls; its forward-distance range there
         col = (sh0 <= sh1) & (sh0 < s_wall[None, :]) & (sh1 > 0)
         anyc = col.any(1)
         if not anyc.any():
             return
-        k, col, sh0, sh1 = k[anyc], col[anyc], sh0[anyc], sh1[anyc]
-        hface = (sy0[anyc] > sx0[anyc]).astype(np.int16)  # 1: a y-facing face
-        bk = b[k]
-        s_min = np.where(col, sh0, np.inf).min(1)
-        s_max = np.where(col, sh1, -np.inf).max(1)
-        # vertical slabs of every (box, row): (K, H)
+        hface = (lo[:, 1] > lo[:, 0]).astype(np.int16)  # 1: a y-facing face
+        s_min = np.where(col, sh0, np.float32(np.inf)).min(1)
+        s_max = np.where(col, sh1, np.float32(-np.inf)).max(1)
+        # vertical slabs of every (box, row): (K, H); rows where they meet [s_min, s_max]
         with np.errstate(invalid="ignore"):
-            az, bz = (h - bk[:, 5:6]) * st.inv_rho, (h - bk[:, 2:3]) * st.inv_rho
-        sz0, sz1 = np.minimum(az, bz), np.maximum(az, bz)
+            Z = (h - self._box_z[k]).astype(np.float32)[:, :, None] * st.inv_rho32[None, None, :]
+        sz0, sz1 = Z.min(1), Z.max(1)
         row = (sz0 <= sz1) & (sz1 > 0) & (sz0 <= s_max[:, None]) & (sz1 >= s_min[:, None])
-        anyr = row.any(1)
+        anyr = row.any(1) & anyc
         c0 = np.argmax(col, 1)
         c1 = col.shape[1] - np.argmax(col[:, ::-1], 1)
         r0 = np.argmax(row, 1)
         r1 = row.shape[1] - np.argmax(row[:, ::-1], 1)
-        sh0f, sh1f = sh0.astype(np.float32), sh1.astype(np.float32)
-        sz0f, sz1f = sz0.astype(np.float32), sz1.astype(np.float32)
-        base = (BOX_BASE + 4 * k).astype(np.int16)
-        hmat = base[:, None] + hface  # (K, S)
-        vmat = base[:, None] + st.vface[None, :]  # (K, H)
+        base = (BOX_BASE + 4 * k).astype(np.int16)[:, None]
+        hmat = base + hface  # (K, S)
+        vmat = base + st.vface[None, :]  # (K, H)
         spans = self._box_z_has_camera[k]
         for i in np.flatnonzero(anyr).tolist():
             a, bb, u0, u1 = int(r0[i]), int(r1[i]), int(c0[i]), int(c1[i])
             zb = zbuf[a:bb, u0:u1]
-            z0c = sz0f[i, a:bb, None]
-            h0 = sh0f[i, u0:u1]
+            z0c = sz0[i, a:bb, None]
+            h0 = sh0[i, u0:u1]
             s_in = np.maximum(h0, z0c)
-            hit = s_in <= np.minimum(sh1f[i, u0:u1], sz1f[i, a:bb, None])
+            hit = s_in <= np.minimum(sh1[i, u0:u1], sz1[i, a:bb, None])
             hit &= s_in < zb
             np.copyto(zb, s_in, where=hit)
             if spans[i]:  # only side faces can be seen

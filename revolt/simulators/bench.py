@@ -6,15 +6,16 @@
   640x480) under uniformly random actions (all six, so about two thirds of the frames
   are pitched ±30°) in a generated house, and under forward/turn actions only
   (level camera); wall-clock and CPU-time rates (the CPU-time rate is what one
-  core gives when the machine is shared);
+  core gives when the machine is shared; ``load_average_1min`` says how shared it was);
 * the time to generate a house of ``n_rooms`` (default 8) rooms, and to build its
   navigation grid.
 
-Parameters (``cfg.sim``): ``steps`` (160x120 steps; 640x480 uses a sixth),
+Parameters (``cfg.sim``): ``steps`` (160x120 steps; larger images use a third; 200 untimed warm-up steps each),
 ``resolutions`` (list of ``[w, h]``), ``n_rooms``, ``houses`` (generation repeats), ``seed``.
 """
 from __future__ import annotations
 
+import os
 import time
 from typing import Any
 
@@ -61,6 +62,7 @@ def sim_benchmark(cfg: DictConfig) -> dict[str, Any]:
         grid_s.append(time.perf_counter() - t0)
         house = house or h
     out: dict[str, Any] = {
+        "load_average_1min": round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None,
         "house_rooms": n_rooms,
         "house_generate_s_mean": round(float(np.mean(gen_s)), 4),
         "house_generate_s_max": round(float(np.max(gen_s)), 4),
@@ -74,9 +76,11 @@ def sim_benchmark(cfg: DictConfig) -> dict[str, Any]:
         _, grid, _ = sim.load_scene(key)
         start = grid.sample_navigable(rng, 1)[0]
         ep = Episode("bench", key, np.array([start[0], start[1], 0.0]), 0.0, "chair", [])
-        n = steps if w * h <= 160 * 120 else max(steps // 6, 50)
+        n = steps if w * h <= 160 * 120 else max(steps // 3, 50)
         sim.reset(ep)
-        sim.step(1)  # warm the pitch caches
+        for a in rng.integers(0, 6, 200):  # warm-up (per-pitch/heading tables), not timed
+            sim.step(int(a))
+        sim.reset(ep)
         all_wall, all_cpu = _rate(sim, rng.integers(0, 6, n))
         sim.reset(ep)
         lvl_wall, lvl_cpu = _rate(sim, rng.integers(1, 4, n))

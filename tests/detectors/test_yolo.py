@@ -37,14 +37,14 @@ num=1
 """
 
 
-def write_net(tmp_path):
+def write_net(tmp_path, box_scale=2.0):
     """Conv outputs per cell (channels = max R, G, B in [0, 1]):
-    tx = ty = 0 (cell centre), tw = th = ln 2 (box = 2 x anchor = 32 px of the input),
+    tx = ty = 0 (cell centre), tw = th = ln(box_scale) (box = box_scale x the 16 px anchor),
     objectness logit 20 R - 10, class logits 10 G - 5 ("potted plant") and 10 B - 5 ("chair")."""
     f = 7
     b = np.zeros(f, np.float32)
     w = np.zeros((f, 3), np.float32)
-    b[2] = b[3] = math.log(2.0)
+    b[2] = b[3] = math.log(box_scale)
     w[4, 0], b[4] = 20.0, -10.0
     w[5, 1], b[5] = 10.0, -5.0
     w[6, 2], b[6] = 10.0, -5.0
@@ -61,8 +61,8 @@ def write_net(tmp_path):
 CAM = CameraModel(CameraIntrinsics(128, 96, 79.0), height_m=0.88, min_depth_m=0.5, max_depth_m=5.0)
 
 
-def build(tmp_path, **kw):
-    cfg, weights, names = write_net(tmp_path)
+def build(tmp_path, box_scale=2.0, **kw):
+    cfg, weights, names = write_net(tmp_path, box_scale)
     det = DETECTORS.build({"type": "yolo", "cfg_path": str(cfg), "weights_path": str(weights),
                            "names_path": str(names), **kw})
     det.reset(AgentContext(target="chair", camera=CAM))
@@ -97,14 +97,23 @@ def test_tiny_network_detections_plain_resize(tmp_path):
 
 
 def test_tiny_network_letterbox(tmp_path):
-    det = build(tmp_path, letterbox=True, conf_threshold=0.5)
-    boxes, scores, cls = det.forward(image()["rgb"])
-    # 128x96 -> scale 0.5, 64x48 on the 64x64 canvas with 8 px grey bars (grey alone scores 0.25 < 0.5).
-    # A 32 px canvas box maps back to x = (x_c - 0) / 0.5, y = (y_c - 8) / 0.5, clipped to the image.
+    # boxes of one anchor (16 px = 0.25 of the input) at the cell centres (16, 16) and (48, 48)
+    rgb = image()["rgb"]
+    plain = build(tmp_path, box_scale=1.0, conf_threshold=0.5)
+    boxes, _, cls = plain.forward(rgb)
     order = np.argsort(boxes[:, 0])
     assert cls[order].tolist() == [0, 1]
-    assert np.allclose(boxes[order[0]], [0, 0, 64, (32 - 8) / 0.5])  # top clipped from -16
-    assert np.allclose(boxes[order[1]], [64, (32 - 8) / 0.5, 128, 96])  # bottom clipped from 112
+    # plain resize: x = c_x W, y = c_y H with W x H = 128 x 96
+    assert np.allclose(boxes[order[0]], [32 - 16, 24 - 12, 32 + 16, 24 + 12])
+    assert np.allclose(boxes[order[1]], [96 - 16, 72 - 12, 96 + 16, 72 + 12])
+    # letterbox: 128x96 -> s = 0.5, 64x48 on the 64x64 canvas with 8 px grey bars (grey alone scores
+    # 0.25 < 0.5); canvas box 8..24 maps back to x = x_c / 0.5, y = (y_c - 8) / 0.5
+    lb = build(tmp_path, box_scale=1.0, letterbox=True, conf_threshold=0.5)
+    boxes, _, cls = lb.forward(rgb)
+    order = np.argsort(boxes[:, 0])
+    assert cls[order].tolist() == [0, 1]
+    assert np.allclose(boxes[order[0]], [16, 0, 48, 32])
+    assert np.allclose(boxes[order[1]], [80, 64, 112, 96])
 
 
 def test_decode_crafted_output_and_nms():

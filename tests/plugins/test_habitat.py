@@ -11,6 +11,7 @@ import ast
 import importlib.util
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -47,9 +48,12 @@ CHALLENGE = {  # habitat ObjectNav challenge agent and sensors
 def habitat_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """``pip install plugins/revolt-habitat`` (a real, non-editable install) into a folder."""
     target = tmp_path_factory.mktemp("habitat_site")
+    # built from a copy: setuptools writes build/ and *.egg-info/ into the source tree it builds
+    src = tmp_path_factory.mktemp("habitat_src") / "revolt-habitat"
+    shutil.copytree(PLUGIN, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
     subprocess.run(
         [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--no-cache-dir", "--target", str(target), str(PLUGIN)],
+         "--no-cache-dir", "--target", str(target), str(src)],
         check=True, capture_output=True, text=True,
         env={**os.environ, "PIP_DISABLE_PIP_VERSION_CHECK": "1"},
     )
@@ -120,7 +124,8 @@ def test_config_maps_to_habitat_lab_settings(habitat_cfg: dict):
                         "habitat_overrides")}
     s = tr.habitat_settings(**sim)
     agent = "habitat.simulator.agents.main_agent"
-    assert s[f"{agent}.sim_sensors.rgb_sensor.hfov"] == 79 and isinstance(s[f"{agent}.sim_sensors.rgb_sensor.hfov"], int)
+    hfov = s[f"{agent}.sim_sensors.rgb_sensor.hfov"]
+    assert hfov == 79 and isinstance(hfov, int)  # habitat-lab's sensor schema types hfov as int
     for sensor in ("rgb_sensor", "depth_sensor"):
         assert s[f"{agent}.sim_sensors.{sensor}.width"] == 640
         assert s[f"{agent}.sim_sensors.{sensor}.height"] == 480
@@ -149,6 +154,20 @@ def test_building_without_habitat_fails_with_the_install_hint(habitat_cfg: dict,
     assert "pip install habitat-lab" in str(e.value)
     assert "No module named 'habitat" in str(e.value)  # the original error is kept in the message
     assert isinstance(e.value.__cause__, ImportError)
+
+
+@pytest.mark.skipif(HAS_HABITAT, reason="habitat is installed here: no install hint to show")
+def test_revolt_eval_with_habitat_missing_stops_with_the_install_hint(habitat_site: Path, cli_env: dict,
+                                                                      tmp_path: Path):
+    ep = _write_tiny_habitat_file(tmp_path / "val.json.gz")
+    out = subprocess.run(
+        ["revolt-eval", "simulator=habitat", "agent=random", f"episodes_path={ep}", "eval.progress=false",
+         f"hydra.run.dir={tmp_path / 'run'}"],
+        cwd=tmp_path, env=_site_env(cli_env, habitat_site), capture_output=True, text=True, timeout=180,
+    )
+    assert out.returncode != 0
+    assert "conda install habitat-sim -c conda-forge -c aihabitat" in out.stderr, out.stderr[-3000:]
+    assert "pip install habitat-lab" in out.stderr
 
 
 def test_no_habitat_import_at_module_level():
@@ -354,6 +373,20 @@ def _habitat_goal(oid: int, cat: str, pos_h: list[float], vps_h: list[list[float
     return {"position": pos_h, "radius": None, "object_id": oid, "object_name": f"{cat}_{oid}",
             "object_name_id": None, "object_category": cat, "room_id": None, "room_name": None,
             "view_points": [{"agent_state": {"position": p, "rotation": [0, 0, 0, 1]}, "iou": 0.5} for p in vps_h]}
+
+
+def _write_tiny_habitat_file(path: Path) -> Path:
+    """One ObjectNav episode in habitat's format (goals in ``goals_by_category``)."""
+    cats = {"chair": 0}
+    goal = _habitat_goal(5, "chair", [1.0, 0.5, -1.0], [[0.5, 0.2, -1.0]])
+    _write_json_gz(path, {
+        "episodes": [{"episode_id": "0", "scene_id": "hm3d/val/00800-x/x.basis.glb", "start_position": [0.0, 0.2, 0.0],
+                      "start_rotation": [0, 0, 0, 1], "info": {"geodesic_distance": 1.0}, "goals": [],
+                      "object_category": "chair"}],
+        "goals_by_category": {"x.basis.glb_chair": [goal]},
+        "category_to_task_category_id": cats, "category_to_scene_annotation_category_id": cats,
+    })
+    return path
 
 
 def test_habitat_objectnav_files_parse_into_our_episodes_and_match_habitat_episodes(tmp_path: Path):

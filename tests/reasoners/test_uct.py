@@ -340,10 +340,15 @@ def test_switch_margin_keeps_the_previous_pick_against_a_slightly_better_one():
     assert sticky.select(g, [-0.3, 0.0]) == A
     # far enough that B beats A by more than the margin: switch
     assert sticky.select(g, [-1.5, 0.0]) == B
-    # once the kept pick is reached, it is not kept any longer
-    sticky.select(g, [0.0, 0.0])
-    g.mark_arrival(sticky.last_decision.level1)
-    assert sticky.select(g, [0.0, 0.0]) != sticky.last_decision.level1 or True
+    # a kept pick that has been reached since is not kept any longer (threshold mode, where
+    # an arrival does not change V: A stays a candidate with the same value)
+    nb = uct("uct_no_bonus", switch_margin=0.1)
+    nb.reset("toilet", TablePrior(TABLE))
+    assert nb.select(g, [0.0, 0.0]) == A
+    assert nb.select(g, [-0.3, 0.0]) == A
+    g.mark_arrival(A)
+    g.mark_arrival(R)
+    assert nb.select(g, [-0.3, 0.0]) == B
     with pytest.raises(ValueError, match="switch_margin"):
         uct(switch_margin=-1.0)
 

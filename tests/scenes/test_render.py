@@ -197,3 +197,12 @@ def test_pitch_beyond_vertical_is_refused():
     r = Renderer(toy_house(1), camera())
     with pytest.raises(ValueError, match="pitch"):
         r.render(1.0, 1.0, 0.0, math.radians(75))
+
+
+def test_every_objectnav_category_has_a_fixed_colour():
+    from revolt.scenes.render import CATEGORY_COLOURS, category_colour
+    from revolt.types import OBJECTNAV_CATEGORIES
+
+    assert set(CATEGORY_COLOURS) == set(OBJECTNAV_CATEGORIES)
+    assert len(set(CATEGORY_COLOURS.values())) == len(CATEGORY_COLOURS)
+    assert category_colour("lamp") == category_colour("lamp")  # distractors: hashed, stable

@@ -11,7 +11,10 @@ from revolt.registries import REASONERS
 
 @REASONERS.register("example_random")
 class ExampleRandomReasoner(Reasoner):
-    """Picks one of the graph's candidate sub-goal nodes uniformly at random.
+    """Picks one of the topological graph's vertices, cliques and black ghosts uniformly.
+
+    A deliberately small reasoner written only against the public
+    :class:`revolt.reasoners.graph.TopoGraph` API (``ids``), as a template for plugins.
 
     Args:
         seed: seed of the choice (re-seeded at every episode reset).
@@ -26,7 +29,7 @@ class ExampleRandomReasoner(Reasoner):
         self.rng = np.random.default_rng(self.seed)
 
     def select(self, graph: Any, position_xy: np.ndarray) -> int | None:
-        candidates = list(graph.candidates())
+        candidates = graph.ids("vertex", "clique", "black_ghost")
         if not candidates:
             return None
         return int(candidates[int(self.rng.integers(len(candidates)))])

@@ -2,5 +2,6 @@
 #   revolt-eval agent=oracle
 type: oracle
 turn_cost_m: 0.002          # A* cost of a turn in metres of path (tie-break: shortest path first)
-heuristic_weight: 0.93      # A* heuristic = this x grid geodesic distance (≤ 8 % above the true one)
-max_expansions: 200000      # A* budget per plan; beyond it the way-point follower is used
+heuristic_weight: 1.0       # A* heuristic = this x the grid's geodesic distance to the view points
+max_expansions: 60000       # A* budget per plan; beyond it the way-point follower is used
+key_resolution_m: 0.05      # lattice poses closer than this (same heading) are merged, metres

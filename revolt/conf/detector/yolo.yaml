@@ -4,7 +4,7 @@ type: yolo
 cfg_path: null              # Darknet network .cfg file
 weights_path: null          # Darknet .weights file
 names_path: null            # class names, one per line, in the network's order
-category_map: {}            # {network class name: our category}, beyond the built-in COCO aliases
+category_map: null          # {network class name: our category}, beyond the built-in COCO aliases
 categories: null            # vocabulary reported; null = the 21 ObjectNav categories
 input_size: null            # [width, height] network input; null = the cfg's [net] size
 letterbox: false            # letter-box (keep aspect) instead of a plain resize

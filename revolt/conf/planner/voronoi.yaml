@@ -17,3 +17,4 @@ ghost_spacing_m: 1.0      # ghosts are thinned to this spacing, metres
 ghost_max_m: 3.0          # unbounded Voronoi ridges are followed this far, metres
 view_min_m: 0.5           # next-best-view distance to a clique's hull, lower end, metres
 view_max_m: 2.0           # next-best-view distance to a clique's hull, upper end, metres
+dbscan_algorithm: ball_tree  # scikit-learn DBSCAN neighbour search: ball_tree (fastest here) | kd_tree | brute | auto

@@ -1,3 +1,3 @@
-# A uniformly random candidate sub-goal (plugin revolt-example).
+# A uniformly random vertex / clique / black ghost (plugin revolt-example).
 type: example_random
-seed: ${seed}    # re-seeded at every episode reset
+seed: 0          # re-seeded at every episode reset

@@ -1,0 +1,370 @@
+"""The Frontier baseline: distance-weighted frontier exploration with its own sensors only.
+
+A classical geometric ObjectNav agent (Yamauchi's frontier exploration, with the
+distance-weighted frontier choice of the geometry-only explorers that rival learned methods
+on HM3D). It uses depth + GPS/compass + the detector, nothing else:
+
+1. **Map**: every frame goes into the ``grid`` planner's occupancy grid
+   (:class:`revolt.planners.grid.OccupancyGrid`, episode frame, grows with what is seen).
+2. **Look around**: the episode starts with ``initial_turns`` turns in place (a full turn by
+   default: free for SPL, which counts path length only).
+3. **Frontiers**: clusters of free cells next to unknown ones, reachable by the body
+   (clearance above the agent radius). One Dijkstra from the robot over the known-free cells
+   gives the geodesic distance :math:`d_f` to every frontier cluster :math:`f` (to its
+   nearest cell). The goal is the cluster of least cost
+
+   .. math::
+       J(f) = d_f - \\lambda \\min(|f|\\, r, \\ell_{max}),
+
+   :math:`|f|` its number of cells of size :math:`r` (so :math:`|f| r` is its length,
+   metres), :math:`\\lambda` = ``size_weight``, :math:`\\ell_{max}` = ``size_cap_m``. The
+   current goal is kept while it is still a frontier unless another is better by
+   ``switch_margin_m`` (no dithering between two frontiers). A goal the controller fails to
+   reach is black-listed (``blacklist_radius_m``) for the episode.
+4. **Target**: every detection of the target category (score ≥ ``min_score``, seen in at
+   least ``min_detections`` frames) is remembered at its nearest depth point (episode
+   frame). Once one is known the robot drives to it; it calls **STOP** when the floor
+   distance to the object's nearest point is at most ``stop_distance_m`` (below habitat's
+   1 m view-point radius, with a margin for depth noise), or when the controller can get no
+   closer and it is within ``give_up_distance_m``.
+5. **Local planning and control**: the ``controller`` (``astar``: shortest path on a local
+   occupancy grid with collision recovery) turns a goal point into actions.
+
+With no frontier left and no target seen the robot stops (the house is explored).
+In continuous mode (``reset(new_house=False)``) the map and the remembered objects of every
+category are kept, so a target seen in an earlier episode is driven to at once.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from skimage.graph import MCP_Geometric
+
+from revolt.core import Agent, ControlStatus
+from revolt.planners.grid import GridPlanner
+from revolt.registries import AGENTS, CONTROLLERS, DETECTORS, PLANNERS
+from revolt.types import Action, AgentContext, Detection, Observations, Pose2D
+
+
+@dataclass
+class SeenObject:
+    """An object remembered from detections (episode frame).
+
+    Args:
+        category: detected category.
+        nearest: ``(2,)`` its depth point nearest to the robot at the last sighting, metres.
+        position: ``(2,)`` running mean of its detected centres, metres.
+        instance_id: the detector's instance id (-1 if unknown).
+        count: frames it was detected in.
+        score: best detection score.
+        last_step: step of the last sighting.
+    """
+
+    category: str
+    nearest: np.ndarray
+    position: np.ndarray
+    instance_id: int = -1
+    count: int = 1
+    score: float = 1.0
+    last_step: int = 0
+    failures: int = 0
+
+
+def _build(registry: Any, cfg: dict[str, Any] | None, kind: str, **defaults: Any) -> Any:
+    if not cfg:
+        raise ValueError(f"agent frontier: needs a {kind} config (config group {kind})")
+    return registry.build(cfg, **defaults)
+
+
+@AGENTS.register("frontier")
+class FrontierAgent(Agent):
+    """Distance-weighted frontier exploration (see the module docstring).
+
+    Args:
+        detector: detector config (``detector`` group); its seed becomes the agent's.
+        planner: the ``grid`` planner's config if ``planner.type`` is ``grid``; any other
+            planner is ignored and a ``grid`` planner with the ``grid`` keys is built.
+        controller: controller config (``astar``, or ``oracle`` for an ablation).
+        grid: keyword arguments of the grid planner used when ``planner`` is not ``grid``.
+        initial_turns: turns in place at the start of an episode (12 × 30° = a full turn).
+        replan_steps: re-choose the frontier every this many steps.
+        min_frontier_cells: frontier clusters with fewer cells are ignored.
+        size_weight: :math:`\\lambda`, metres of distance one metre of frontier is worth.
+        size_cap_m: :math:`\\ell_{max}`, metres.
+        switch_margin_m: a new frontier must be this much cheaper to replace the current one, metres.
+        goal_tolerance_m: a frontier goal is reached within this, metres.
+        blacklist_radius_m: frontier goals within this of a failed one are skipped, metres.
+        min_score: detections of the target below this score are ignored.
+        min_detections: frames a target must be seen in before the robot goes for it.
+        stop_distance_m: STOP within this floor distance of the target's nearest point, metres.
+        give_up_distance_m: STOP here if the controller cannot get closer, metres.
+        max_target_failures: a target the controller failed to reach this often is dropped.
+        seed: the agent's seed (also the detector's noise seed).
+    """
+
+    def __init__(
+        self,
+        detector: dict[str, Any] | None = None,
+        planner: dict[str, Any] | None = None,
+        controller: dict[str, Any] | None = None,
+        grid: dict[str, Any] | None = None,
+        initial_turns: int = 12,
+        replan_steps: int = 4,
+        min_frontier_cells: int = 5,
+        size_weight: float = 0.5,
+        size_cap_m: float = 3.0,
+        switch_margin_m: float = 1.0,
+        goal_tolerance_m: float = 0.3,
+        blacklist_radius_m: float = 0.5,
+        min_score: float = 0.5,
+        min_detections: int = 1,
+        stop_distance_m: float = 0.8,
+        give_up_distance_m: float = 0.95,
+        max_target_failures: int = 2,
+        seed: int = 0,
+        **unused: Any,
+    ) -> None:
+        self.seed_value = int(seed)
+        det_cfg = dict(detector or {})
+        if det_cfg:
+            det_cfg["seed"] = self.seed_value
+        self.detector = _build(DETECTORS, det_cfg, "detector")
+        if planner and planner.get("type") == "grid":
+            self.planner = PLANNERS.build(planner)
+        else:
+            self.planner = GridPlanner(**dict(grid or {}))
+        self.controller = _build(CONTROLLERS, controller, "controller")
+        if int(initial_turns) < 0 or int(replan_steps) < 1:
+            raise ValueError(f"agent frontier: initial_turns must be >= 0 and replan_steps >= 1, "
+                             f"got {initial_turns!r}, {replan_steps!r}")
+        if not 0 < float(stop_distance_m) <= float(give_up_distance_m):
+            raise ValueError(f"agent frontier: need 0 < stop_distance_m <= give_up_distance_m, "
+                             f"got {stop_distance_m!r}, {give_up_distance_m!r}")
+        self.initial_turns = int(initial_turns)
+        self.replan_steps = int(replan_steps)
+        self.min_frontier_cells = int(min_frontier_cells)
+        self.size_weight = float(size_weight)
+        self.size_cap_m = float(size_cap_m)
+        self.switch_margin_m = float(switch_margin_m)
+        self.goal_tolerance_m = float(goal_tolerance_m)
+        self.blacklist_radius_m = float(blacklist_radius_m)
+        self.min_score = float(min_score)
+        self.min_detections = int(min_detections)
+        self.stop_distance_m = float(stop_distance_m)
+        self.give_up_distance_m = float(give_up_distance_m)
+        self.max_target_failures = int(max_target_failures)
+        self.objects: list[SeenObject] = []
+        self.context: AgentContext | None = None
+
+    # -- episode ------------------------------------------------------------------------------
+    def seed(self, seed: int) -> None:
+        """Reseed (the runner calls it before every episode). The agent itself is
+        deterministic; the seed reaches the detector's noise."""
+        if hasattr(self.detector, "seed") and not callable(getattr(self.detector, "seed")):
+            self.detector.seed = int(seed)
+
+    def reset(self, context: AgentContext, new_house: bool = True) -> None:
+        self.context = context
+        self.target = context.target
+        self.detector.reset(context)
+        self.controller.reset(context)
+        if new_house or not hasattr(self, "_steps_total"):
+            self.planner.reset(context)
+            self.objects = []
+            self._steps_total = 0
+        else:  # continuous mode: keep the map and the objects; a new planner context only
+            self.planner.context = context
+        for o in self.objects:
+            o.failures = 0
+        self.radius_m = float(context.agent_radius_m)
+        self.turn_dir = int(Action.TURN_LEFT)
+        self.turns_left = self.initial_turns
+        self.steps = 0
+        self.goal: np.ndarray | None = None
+        self.goal_kind = "none"  # "frontier" | "target" | "none"
+        self.goal_cost = math.inf
+        self.goal_object: SeenObject | None = None
+        self.blacklist: list[np.ndarray] = []
+        self.frontier_goals: list[np.ndarray] = []
+        self._since_choice = 0
+        self._dist: np.ndarray | None = None
+
+    # -- perception -----------------------------------------------------------------------------
+    def _remember(self, dets: list[Detection], pose: Pose2D) -> list[SeenObject]:
+        """Fuse this frame's detections into :attr:`objects`; return those seen now."""
+        now = []
+        for d in dets:
+            if d.nearest is None or d.position is None:
+                continue
+            near = pose.to_parent(np.asarray(d.nearest, dtype=np.float64)[:2])
+            cen = pose.to_parent(np.asarray(d.position, dtype=np.float64)[:2])
+            match = None
+            for o in self.objects:
+                if d.instance_id >= 0 and o.instance_id == d.instance_id:
+                    match = o
+                    break
+                if d.instance_id < 0 and o.instance_id < 0 and o.category == d.category and \
+                        np.linalg.norm(o.position - cen) < 0.75:
+                    match = o
+                    break
+            if match is None:
+                match = SeenObject(d.category, near, cen, int(d.instance_id), 0, float(d.score), self._steps_total)
+                self.objects.append(match)
+            match.nearest = near
+            match.position = (match.position * match.count + cen) / (match.count + 1)
+            match.count += 1
+            match.score = max(match.score, float(d.score))
+            match.last_step = self._steps_total
+            now.append(match)
+        return now
+
+    def _targets(self) -> list[SeenObject]:
+        return [o for o in self.objects if o.category == self.target and o.score >= self.min_score
+                and o.count >= self.min_detections and o.failures < self.max_target_failures]
+
+    # -- frontier choice --------------------------------------------------------------------------
+    def _distances(self, pose: Pose2D) -> np.ndarray:
+        """Geodesic distance (metres) from the robot to every cell over known-free cells."""
+        g = self.planner.grid
+        trav = g.traversable(self.radius_m, unknown_ok=False)
+        cost = np.where(trav, 1.0, np.inf)
+        s = g.world_to_cell(pose.xy)
+        if not g.in_grid(s):
+            return np.full(g.shape, np.inf)
+        cost[s[0], s[1]] = 1.0
+        mcp = MCP_Geometric(cost, fully_connected=True)
+        cum, _ = mcp.find_costs([tuple(int(v) for v in s)])
+        return cum * g.resolution_m
+
+    def _blacklisted(self, xy: np.ndarray) -> bool:
+        return any(np.linalg.norm(xy - b) < self.blacklist_radius_m for b in self.blacklist)
+
+    def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
+        """``(goal point, cost J)`` of the best frontier, or ``(None, inf)``."""
+        g = self.planner.grid
+        frontiers = g.frontiers(self.min_frontier_cells, radius_m=self.radius_m)
+        self.frontier_goals = []
+        if not frontiers:
+            return None, math.inf
+        dist = self._distances(pose)
+        self._dist = dist
+        best, best_j = None, math.inf
+        for f in frontiers:
+            rc = g.world_to_cell(f.cells)
+            ok = g.in_grid(rc)
+            if not ok.any():
+                continue
+            d = dist[rc[ok, 0], rc[ok, 1]]
+            if not np.isfinite(d).any():
+                continue
+            i = int(np.argmin(d))
+            point = f.cells[ok][i]
+            if self._blacklisted(point):
+                continue
+            self.frontier_goals.append(point)
+            j = float(d[i]) - self.size_weight * min(f.size * g.resolution_m, self.size_cap_m)
+            if j < best_j:
+                best, best_j = point, j
+        return best, best_j
+
+    def _current_goal_still_frontier(self) -> bool:
+        return self.goal is not None and any(np.linalg.norm(self.goal - p) < 0.3 for p in self.frontier_goals)
+
+    # -- acting ------------------------------------------------------------------------------------
+    def act(self, obs: Observations) -> int:
+        pose = Pose2D.from_gps_compass(obs)
+        self.planner.integrate(obs, pose, 0.0)
+        seen = self._remember(self.detector.detect(obs, 0.0), pose)
+        self.steps += 1
+        self._steps_total += 1
+        action = self._decide(obs, pose, seen)
+        return int(action)
+
+    def _decide(self, obs: Observations, pose: Pose2D, seen: list[SeenObject]) -> int:
+        targets = self._targets()
+        if targets:
+            tgt = min(targets, key=lambda o: float(np.linalg.norm(o.nearest - pose.xy)))
+            d = float(np.linalg.norm(tgt.nearest - pose.xy))
+            in_view = any(o is tgt for o in seen)
+            if d <= self.stop_distance_m and (in_view or d <= self.stop_distance_m - 0.15):
+                return int(Action.STOP)
+            self.turns_left = 0
+            if self.goal_kind != "target" or self.goal_object is not tgt:
+                self.goal_kind, self.goal_object = "target", tgt
+            self.goal = tgt.nearest.copy()
+            a = self.controller.act(obs, pose, self.goal, self.stop_distance_m)
+            st = self.controller.status
+            if st == ControlStatus.REACHED or (st == ControlStatus.FAILED and d <= self.give_up_distance_m):
+                return int(Action.STOP)
+            if st == ControlStatus.FAILED:
+                tgt.failures += 1
+                self.goal_kind, self.goal_object, self.goal = "none", None, None
+                self.controller.reset(self.context)  # type: ignore[arg-type]
+                return self._explore(obs, pose)
+            return int(a)
+        if self.turns_left > 0:
+            self.turns_left -= 1
+            if hasattr(self.controller, "observe"):  # keep the controller's local map in step
+                self.controller.observe(obs, pose)
+            return self.turn_dir
+        return self._explore(obs, pose)
+
+    def _explore(self, obs: Observations, pose: Pose2D) -> int:
+        self._since_choice += 1
+        need = (self.goal_kind != "frontier" or self.goal is None or self._since_choice >= self.replan_steps)
+        if need:
+            self._since_choice = 0
+            point, cost = self._choose_frontier(pose)
+            keep = self.goal_kind == "frontier" and self._current_goal_still_frontier()
+            if keep and self._dist is not None:
+                cur_j = self._goal_cost_now()
+                if point is None or cost > cur_j - self.switch_margin_m:
+                    point, cost = self.goal, cur_j
+            if point is None:
+                if self.blacklist:  # everything left was black-listed: try them once more
+                    self.blacklist = []
+                    point, cost = self._choose_frontier(pose)
+                if point is None:
+                    return int(Action.STOP)  # explored everything reachable; the target is not here
+            if self.goal is None or np.linalg.norm(point - self.goal) > 1e-6:
+                self.controller.reset(self.context)  # type: ignore[arg-type]
+            self.goal, self.goal_cost, self.goal_kind = np.asarray(point, dtype=np.float64), cost, "frontier"
+        a = self.controller.act(obs, pose, self.goal, self.goal_tolerance_m)
+        st = self.controller.status
+        if st != ControlStatus.RUNNING:
+            if st == ControlStatus.FAILED:
+                self.blacklist.append(self.goal.copy())
+            self.goal_kind, self.goal = "none", None
+            self._since_choice = self.replan_steps
+            point, cost = self._choose_frontier(pose)
+            if point is None:
+                return int(Action.STOP) if not self.blacklist else int(self.turn_dir)
+            self.controller.reset(self.context)  # type: ignore[arg-type]
+            self.goal, self.goal_cost, self.goal_kind = np.asarray(point, dtype=np.float64), cost, "frontier"
+            self._since_choice = 0
+            a = self.controller.act(obs, pose, self.goal, self.goal_tolerance_m)
+            if self.controller.status != ControlStatus.RUNNING:
+                self.blacklist.append(self.goal.copy())
+                return int(self.turn_dir)
+        return int(a)
+
+    def _goal_cost_now(self) -> float:
+        g = self.planner.grid
+        rc = g.world_to_cell(self.goal)
+        if self._dist is None or not g.in_grid(rc):
+            return math.inf
+        return float(self._dist[rc[0], rc[1]])
+
+    def debug_state(self) -> dict[str, Any]:
+        """The frontier goals, the remembered target objects and the current goal, in the
+        ``graph`` format of ``docs/evaluation.md`` (episode frame)."""
+        nodes = [{"xy": [float(p[0]), float(p[1])], "type": "ghost"} for p in self.frontier_goals]
+        nodes += [{"xy": [float(o.nearest[0]), float(o.nearest[1])], "type": "object", "label": o.category}
+                  for o in self.objects if o.category == getattr(self, "target", None)]
+        out: dict[str, Any] = {"graph": {"nodes": nodes, "edges": []}, "goal_kind": getattr(self, "goal_kind", "none")}
+        if getattr(self, "goal", None) is not None:
+            out["graph"]["subgoal"] = [float(self.goal[0]), float(self.goal[1])]
+        return out

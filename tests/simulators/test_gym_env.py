@@ -1,0 +1,68 @@
+"""The Gymnasium environment revolt/ProcHouse-v0."""
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+pytest.importorskip("revolt.scenes.generator")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import revolt.simulators.gym_env  # noqa: E402,F401  (registers the id)
+from revolt.scenes.dataset import ensure_split  # noqa: E402
+from revolt.types import OBJECTNAV_CATEGORIES, Action  # noqa: E402
+
+SMALL = {"simulator": {"width": 32, "height": 24}, "n_rooms": 3, "houses": 2}
+
+
+def test_registered_and_passes_the_checker():
+    env = gym.make("revolt/ProcHouse-v0", render_mode="rgb_array", **SMALL)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings count as failures
+        check_env(env.unwrapped)
+    assert isinstance(env.action_space, gym.spaces.Discrete) and env.action_space.n == 6
+    assert set(env.observation_space.spaces) == {"rgb", "depth", "semantic", "gps", "compass", "objectgoal"}
+    env.close()
+
+
+def test_reset_is_seeded_and_stop_ends_the_episode():
+    env = gym.make("revolt/ProcHouse-v0", **SMALL)
+    o1, i1 = env.reset(seed=3)
+    o2, i2 = env.reset(seed=3)
+    assert i1["episode_id"] == i2["episode_id"]
+    for k in o1:
+        assert np.array_equal(o1[k], o2[k])
+    assert OBJECTNAV_CATEGORIES[int(o1["objectgoal"][0])] == i1["object_category"]
+    _, r, term, trunc, info = env.step(Action.MOVE_FORWARD)
+    assert not term and not trunc and np.isfinite(r)
+    _, r, term, trunc, info = env.step(Action.STOP)
+    assert term and not trunc and isinstance(info["success"], bool)
+    env.close()
+
+
+def test_success_at_a_view_point_and_truncation():
+    env = gym.make("revolt/ProcHouse-v0", max_steps=3, **SMALL).unwrapped
+    env.reset(seed=1)
+    vp = env.episode.view_points[0]
+    from revolt.types import Pose2D
+
+    env.sim.set_agent_pose(Pose2D(float(vp[0]), float(vp[1]), 0.0))
+    env._d = env._distance()
+    _, r, term, _, info = env.step(Action.STOP)
+    assert term and info["success"] and info["distance_to_goal"] <= 0.1 and r > 2.0
+    env.reset(seed=2)
+    out = [env.step(Action.TURN_LEFT) for _ in range(3)]
+    assert [o[3] for o in out] == [False, False, True] and not any(o[2] for o in out)
+    env.close()
+
+
+def test_episodes_from_a_file(tmp_path: Path):
+    path = ensure_split(tmp_path, "g", houses=1, episodes_per_house=2, n_rooms=3)
+    env = gym.make("revolt/ProcHouse-v0", episodes=str(path), simulator={"width": 32, "height": 24})
+    _, info = env.reset(seed=0)
+    assert info["episode_id"].startswith("g_000000_")
+    env.close()
