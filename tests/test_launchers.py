@@ -63,7 +63,9 @@ def _check_jobs(sweep: Path) -> None:
         assert res["episodes"] == 1 and res["failed_with_error"] == 0, res
         assert 0.0 <= res["sr"] <= 1.0 and 0.0 <= res["spl"] <= 1.0
         lines = (path.parent / "episodes.jsonl").read_text().splitlines()
-        assert len(lines) == 1 and "error" not in json.loads(lines[0])
+        assert len(lines) == 1
+        rec = json.loads(lines[0])
+        assert rec.get("error") is None and rec["steps"] > 0, rec
         priors.add(res["config"]["prior"]["type"])
     assert priors == set(JOBS.values())
     assert (sweep / "multirun.yaml").is_file()

@@ -43,6 +43,8 @@ from typing import Any
 import numpy as np
 from skimage.graph import MCP_Geometric
 
+import revolt.controllers  # noqa: F401  (registers the built-in controllers this agent builds)
+import revolt.detectors  # noqa: F401  (registers the built-in detectors)
 from revolt.core import Agent, ControlStatus
 from revolt.planners.grid import GridPlanner
 from revolt.registries import AGENTS, CONTROLLERS, DETECTORS, PLANNERS
@@ -102,6 +104,9 @@ class FrontierAgent(Agent):
         stop_distance_m: STOP within this floor distance of the target's nearest point, metres.
         give_up_distance_m: STOP here if the controller cannot get closer, metres.
         max_target_failures: a target the controller failed to reach this often is dropped.
+        watch_steps: no net motion (≤ 0.2 m) over this many steps — dithering turns or forward
+            steps into an unseen obstacle — triggers a recovery: turn to the longest free run
+            of the robot's own map and step forward twice; the goal is black-listed.
         seed: the agent's seed (also the detector's noise seed).
     """
 
@@ -124,6 +129,7 @@ class FrontierAgent(Agent):
         stop_distance_m: float = 0.8,
         give_up_distance_m: float = 0.95,
         max_target_failures: int = 2,
+        watch_steps: int = 10,
         seed: int = 0,
         **unused: Any,
     ) -> None:
@@ -156,6 +162,7 @@ class FrontierAgent(Agent):
         self.stop_distance_m = float(stop_distance_m)
         self.give_up_distance_m = float(give_up_distance_m)
         self.max_target_failures = int(max_target_failures)
+        self.watch_steps = max(int(watch_steps), 3)
         self.objects: list[SeenObject] = []
         self.context: AgentContext | None = None
 
@@ -191,6 +198,10 @@ class FrontierAgent(Agent):
         self.frontier_goals: list[np.ndarray] = []
         self._since_choice = 0
         self._dist: np.ndarray | None = None
+        self._recent: list[tuple[int, float, float, float]] = []  # (action, x, y, yaw) of the last steps
+        self._queue: list[int] = []  # recovery actions
+        self._blocked: list[tuple[float, float, float]] = []  # (x, y, yaw) where a step did not move
+        self.recoveries = 0
 
     # -- perception -----------------------------------------------------------------------------
     def _remember(self, dets: list[Detection], pose: Pose2D) -> list[SeenObject]:
@@ -280,8 +291,95 @@ class FrontierAgent(Agent):
         seen = self._remember(self.detector.detect(obs, 0.0), pose)
         self.steps += 1
         self._steps_total += 1
-        action = self._decide(obs, pose, seen)
+        bumped = self._check_bump(pose)
+        if bumped and self._queue:  # a recovery step hit something too: plan the recovery again
+            self._queue = []
+            action = self._recover(pose)
+        elif self._queue and not self._target_close(pose, seen):
+            action = self._queue.pop(0)
+        else:
+            self._queue = []
+            action = int(self._decide(obs, pose, seen))
+            if action != int(Action.STOP) and self._stuck(pose, action):
+                action = self._recover(pose)
+        self._recent.append((action, pose.x, pose.y, pose.yaw))
+        del self._recent[: -self.watch_steps]
         return int(action)
+
+    # -- watchdog ----------------------------------------------------------------------------
+    def _check_bump(self, pose: Pose2D) -> bool:
+        """Whether the last forward step did not move (an obstacle the depth camera cannot see:
+        below its field of view or closer than its minimum range). The spot just ahead is marked
+        occupied in the robot's map and the heading remembered as blocked there."""
+        if not self._recent or self._recent[-1][0] != int(Action.MOVE_FORWARD):
+            return False
+        _, x, y, yaw = self._recent[-1]
+        if math.hypot(pose.x - x, pose.y - y) >= 0.05:
+            return False
+        self._blocked.append((pose.x, pose.y, pose.yaw))
+        ahead = pose.xy + (self.radius_m + 0.05) * np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
+        self.planner.grid.mark_occupied(ahead[None], radius_m=0.0)
+        return True
+
+    def _heading_blocked(self, pose: Pose2D, yaw: float) -> bool:
+        return any(math.hypot(pose.x - bx, pose.y - by) < 0.1 and abs(math.remainder(yaw - byaw, 2 * math.pi)) < 0.26
+                   for bx, by, byaw in self._blocked)
+
+    def _target_close(self, pose: Pose2D, seen: list[SeenObject]) -> bool:
+        return any(o.category == self.target and np.linalg.norm(o.nearest - pose.xy) <= self.stop_distance_m
+                   for o in seen)
+
+    def _stuck(self, pose: Pose2D, action: int) -> bool:
+        """No net progress over the last ``watch_steps`` steps while not turning round on
+        purpose: turns that cancel out (left/right dithering) or forward steps that do not move
+        (collisions the controller keeps repeating)."""
+        rec = self._recent[-(self.watch_steps - 1):] + [(action, pose.x, pose.y, pose.yaw)]
+        if len(rec) < self.watch_steps or self.turns_left > 0:
+            return False
+        moved = math.hypot(rec[-1][1] - rec[0][1], rec[-1][2] - rec[0][2])
+        if moved > 0.2:
+            return False
+        turns = [a for a, *_ in rec if a in (int(Action.TURN_LEFT), int(Action.TURN_RIGHT))]
+        net = sum(1 if a == int(Action.TURN_LEFT) else -1 for a in turns)
+        dithering = len(turns) >= self.watch_steps - 2 and abs(net) <= 2
+        bumping = len(turns) < len(rec) - 1  # mostly forward steps, yet it did not move
+        return dithering or bumping
+
+    def _recover(self, pose: Pose2D) -> int:
+        """Turn to the heading with the longest free run in the robot's own map, step forward
+        twice; black-list the goal that led here."""
+        self.recoveries += 1
+        if self.goal is not None and self.goal_kind == "frontier":
+            self.blacklist.append(self.goal.copy())
+        if self.goal_kind == "target" and self.goal_object is not None:
+            self.goal_object.failures += 1
+        self.goal_kind, self.goal, self.goal_object = "none", None, None
+        self._since_choice = self.replan_steps
+        self.controller.reset(self.context)  # type: ignore[arg-type]
+        g = self.planner.grid
+        trav = g.traversable(self.radius_m, unknown_ok=True)
+        n_turn = max(int(round(2 * math.pi / math.radians(self.context.action_spec.turn_deg))), 1)
+        step = math.radians(self.context.action_spec.turn_deg)
+        best_k, best_run = 0, -math.inf
+        for k in range(n_turn):
+            yaw = pose.yaw + k * step
+            if self._heading_blocked(pose, yaw):
+                continue
+            run = 0.0
+            for d in np.arange(g.resolution_m, 2.0, g.resolution_m):
+                rc = g.world_to_cell(pose.xy + d * np.array([math.cos(yaw), math.sin(yaw)]))
+                if not g.in_grid(rc) or not trav[rc[0], rc[1]]:
+                    break
+                run = float(d)
+            # prefer turning away from where it was heading (k = 0 just failed)
+            score = run - (0.5 if k == 0 else 0.0)
+            if score > best_run:
+                best_k, best_run = k, score
+        turns = best_k if best_k <= n_turn // 2 else best_k - n_turn
+        act = int(Action.TURN_LEFT) if turns > 0 else int(Action.TURN_RIGHT)
+        self._queue = [act] * abs(turns) + [int(Action.MOVE_FORWARD)] * 2
+        self._recent = []
+        return self._queue.pop(0)
 
     def _decide(self, obs: Observations, pose: Pose2D, seen: list[SeenObject]) -> int:
         targets = self._targets()

@@ -35,7 +35,9 @@ def hydra_app(config_name: str) -> Callable[[Callable[[DictConfig], Any]], Calla
                     log.error("plugin %s (%s) failed to load: %s", rep.name, rep.value, rep.error)
             try:
                 return fn(cfg)
-            except RegistryError as e:  # a bad component name: one line, no traceback
+            except (RegistryError, ImportError) as e:  # a bad name / missing optional backend: one line
+                if os.environ.get("HYDRA_FULL_ERROR") == "1":
+                    raise
                 fail(str(e))
 
         wrapped = hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name=config_name)(task)

@@ -19,12 +19,13 @@ defaults:
   - sweep: null             # opt-in multirun sweeps: -m sweep=seeds (see conf/sweep/)
 
 task_name: eval
-split: val                  # train | val | test (fixed seeds) or any other name (new seed)
+split: val                  # train | val | test (fixed seeds), or a split under paths.data_dir (dataset.new_split)
 episodes: 50                # how many episodes of the split, or "all"
 seed: 0                     # seed of the agent and of any sensor noise
 episodes_path: null         # an ObjectNav json.gz file (ours or habitat's) instead of a split
 houses_dir: null            # the houses of episodes_path (default: beside the file)
 categories: null            # restrict targets, e.g. [chair,sofa,plant,bed,toilet,tv_monitor]
+episode_ids: null           # evaluate only these episode ids, e.g. [val_000003_0001] (debugging)
 name: null                  # label of this run in revolt-report tables (default: agent + overrides)
 
 eval:
@@ -43,5 +44,6 @@ eval:
 
 # How a named split is generated on first use (cached under paths.data_dir/<split>).
 dataset:
-  houses: 20
-  episodes_per_house: 10
+  houses: 20                # houses in the split
+  episodes_per_house: 10    # ObjectNav episodes per house
+  new_split: false          # allow generating a split of another name than train | val | test

@@ -14,13 +14,22 @@ the path into one discrete action:
   turn left if :math:`\\Delta > \\tau`, right if :math:`\\Delta < -\\tau`, else move forward
   (:math:`\\tau` = ``turn_tolerance_deg``, at least half the turn step so the robot
   never oscillates);
-* **collision**: a ``move_forward`` after which the pose moved less than a third of the
-  step. The cells just ahead are marked occupied (they are below the depth camera's
-  minimum range or field of view) and the path is re-planned; after
-  ``recovery_after`` collisions in a row the robot turns away from the blocked side
-  for a few steps (stuck recovery). Status becomes ``failed`` after
-  ``max_collisions`` collisions, when no path exists, or when the distance to the goal
-  has not improved for ``patience_steps`` steps; ``reached`` within ``tolerance_m``.
+* **contact**: a ``move_forward`` that covered less than 3/4 of the step (the simulator
+  moves without sliding). That step is remembered as blocked from where it started
+  and where it stopped (5 cm cell, 5° heading), and steering then takes the feasible
+  heading - not blocked, not into the map's obstacles - nearest to the way-point's
+  direction (within 90°), so the robot threads tight passages by alternating headings
+  instead of closing them on the map;
+* **stuck**: ``recovery_after`` forward steps in a row that did not move at all put the
+  blockage on the map (an arc of cells just ahead, below the depth camera's range or
+  view) and turn the robot 90° towards the clearer side. Such marks are forgotten when
+  they leave no path to the goal. The rolling grid follows the robot and, where it
+  fits, the goal.
+
+Status becomes ``failed`` after ``max_collisions`` contacts, when no path exists even
+with the inflation reduced to the radius less a cell, or when the distance to the goal
+has not improved for ``patience_steps`` steps; ``reached`` within ``tolerance_m``
+(:attr:`AStarController.failure` says why it failed).
 """
 from __future__ import annotations
 
@@ -86,8 +95,8 @@ class AStarController(Controller):
         unknown_cost: path cost factor of unknown cells (free = 1).
         proximity_m: clearance below which paths pay extra, metres.
         proximity_cost: extra cost factor at zero clearance.
-        recovery_after: collisions in a row before the stuck-recovery turn.
-        max_collisions: collisions towards one goal before giving up.
+        recovery_after: forward steps in a row that did not move before the stuck recovery.
+        max_collisions: contacts (short forward steps) towards one goal before giving up.
         patience_steps: steps without getting closer to the goal before giving up.
     """
 
@@ -105,9 +114,9 @@ class AStarController(Controller):
         unknown_cost: float = 1.0,
         proximity_m: float = 0.4,
         proximity_cost: float = 2.0,
-        recovery_after: int = 3,
-        max_collisions: int = 30,
-        patience_steps: int = 120,
+        recovery_after: int = 4,
+        max_collisions: int = 60,
+        patience_steps: int = 200,
         **unused: Any,
     ) -> None:
         if not turn_tolerance_deg > 0:
@@ -135,6 +144,7 @@ class AStarController(Controller):
         self._last_action: int | None = None
         self._queue: deque[int] = deque()
         self._blocked = set()
+        self._marks = []
         self.collisions = 0
         self._collisions_in_row = 0
         self._best = math.inf
@@ -153,6 +163,7 @@ class AStarController(Controller):
         self._last_pose = None
         self._last_action = None
         self._blocked: set[tuple[int, int, int]] = set()
+        self._marks: list[np.ndarray] = []
         self._new_goal()
 
     def _new_goal(self) -> None:
@@ -173,39 +184,64 @@ class AStarController(Controller):
 
     # -- one step ------------------------------------------------------------------------
     def observe(self, obs: Observations, pose: Pose2D, pitch_rad: float = 0.0) -> None:
-        """Integrate a frame into the local grid and detect a collision of the last move."""
+        """Integrate a frame into the local grid and check the controller's last move.
+
+        :meth:`act` calls it; an agent that acts on its own for a while (looking around)
+        may call it on those frames too, so the local map misses nothing. The last
+        ``move_forward`` of the controller is checked once, on the first frame after it.
+        """
         if self._last_pose is not None and self._last_action == int(Action.MOVE_FORWARD):
             moved = math.hypot(pose.x - self._last_pose.x, pose.y - self._last_pose.y)
-            if moved < self.forward_step_m / 2:
-                self._on_collision(pose)
+            if moved < 0.75 * self.forward_step_m:
+                self._on_collision(pose, moved)
             else:
                 self._collisions_in_row = 0
+        self._last_action = None
         if self.grid.rolling and not self.mapper.window:
             self.grid.reset(pose.xy)
         st = self.mapper.integrate(obs["depth"], pose, pitch_rad)
         self.grid.integrate(st, robot_radius_m=max(self.radius_m - self.grid.resolution_m, 0.0))
 
     def _mark_ahead(self, pose: Pose2D) -> None:
-        """Mark a short arc of cells just ahead of the robot occupied."""
+        """Mark a short arc of cells just ahead of the robot occupied (remembered, so that
+        :meth:`_forget_marks` can undo it)."""
         ahead = self.radius_m + 0.5 * self.forward_step_m
         angs = pose.yaw + np.linspace(-0.6, 0.6, 7)
         pts = pose.xy + ahead * np.stack([np.cos(angs), np.sin(angs)], 1)
         self.grid.mark_occupied(pts, radius_m=self.grid.resolution_m)
+        self._marks.append(pts)
+
+    def _forget_marks(self) -> bool:
+        """Turn the cells marked after collisions back to unknown; whether there were any."""
+        if not self._marks:
+            return False
+        for pts in self._marks:
+            self.grid.forget(pts, radius_m=self.grid.resolution_m)
+        self._marks = []
+        return True
 
     @staticmethod
     def _key(xy: np.ndarray, yaw: float) -> tuple[int, int, int]:
         """A (5 cm cell, 5° heading) pair."""
         return (int(round(xy[0] / 0.05)), int(round(xy[1] / 0.05)), int(round(yaw / math.radians(5.0))) % 72)
 
-    def _on_collision(self, pose: Pose2D) -> None:
-        self.collisions += 1
-        self._collisions_in_row += 1
-        # this step is blocked from here (something below the depth range or out of view)
+    def _on_collision(self, pose: Pose2D, moved: float) -> None:
+        """A forward step fell short: something touches the robot ahead (below the depth
+        camera's range or out of its view). That step is blocked from where the robot
+        started and from where it stopped; when it did not move at all
+        ``recovery_after`` times in a row it is stuck: the blockage goes on the map and
+        the robot turns away."""
         assert self._last_pose is not None
+        self.collisions += 1
         self._blocked.add(self._key(self._last_pose.xy, self._last_pose.yaw))
+        self._blocked.add(self._key(pose.xy, pose.yaw))
+        if moved < 0.2 * self.forward_step_m:
+            self._collisions_in_row += 1
+        else:
+            self._collisions_in_row = 0
         if self._collisions_in_row >= self.recovery_after:
-            # stuck: put the blockage on the map and turn away
             self._mark_ahead(pose)
+            self._collisions_in_row = 0
             if not self._queue:
                 self._queue.extend(self._recovery(pose))
 
@@ -315,12 +351,17 @@ class AStarController(Controller):
         return self._plan_action(pose, goal, tolerance_m)
 
     def _plan_action(self, pose: Pose2D, goal: np.ndarray, tolerance_m: float) -> int:
+        # the rolling window follows the robot and, as far as it fits, the goal
+        self.grid.ensure_contains(np.minimum(pose.xy, goal), np.maximum(pose.xy, goal))
         self.grid.ensure_contains(pose.xy, pose.xy)
         kw = dict(goal_tolerance_m=tolerance_m * 0.8, unknown_ok=True, unknown_cost=self.unknown_cost,
                   proximity_m=self.proximity_m, proximity_cost=self.proximity_cost, escape_m=self.inflation_m)
+        squeeze = max(self.radius_m - self.grid.resolution_m, 0.0)
         path = self.grid.plan(pose.xy, goal, self.inflation_m, **kw)
         if path is None:  # squeeze: plan with the bare radius less a cell
-            path = self.grid.plan(pose.xy, goal, max(self.radius_m - self.grid.resolution_m, 0.0), **kw)
+            path = self.grid.plan(pose.xy, goal, squeeze, **kw)
+        if path is None and self._forget_marks():  # collision marks may have closed the only way
+            path = self.grid.plan(pose.xy, goal, squeeze, **kw)
         if path is None:
             return self._fail("no path to the goal on the local map")
         self.path = path

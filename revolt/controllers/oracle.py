@@ -151,10 +151,13 @@ class OracleController(Controller):
         for k in range(n):
             kk = k if k <= n // 2 else k - n  # signed number of turns (+ = left)
             a = world.yaw + kk * self.turn_rad
-            end = xy + self.forward_step_m * np.array([math.cos(a), math.sin(a)])
             if self._key(xy, a) in self._blocked:
                 continue
-            v = self._value(self._step(xy, end))
+            # the worst of three nearly equal headings: a step grazing a grid corner ends
+            # differently for headings a few ulps apart, and a prediction that flips with
+            # rounding would make the robot turn back and forth
+            v = max(self._value(self._step(xy, xy + self.forward_step_m * np.array([math.cos(b), math.sin(b)])))
+                    for b in (a - 1e-6, a, a + 1e-6))
             if kk == 0:
                 fwd_v = v
             if v < best_v - 1e-9 or (abs(v - best_v) <= 1e-9 and best_k is not None and abs(kk) < abs(best_k)):

@@ -214,15 +214,26 @@ def _episode_file(cfg: Any) -> tuple[Path, Path | None]:
         if hd is not None and not hd.is_dir():
             raise FileNotFoundError(f"houses_dir={hd}: no such directory")
         return p, hd
-    from revolt.scenes.dataset import ensure_split
+    from revolt.scenes.dataset import SPLIT_SEEDS, ensure_split
 
     ds = cfg.get("dataset") or {}
-    kwargs: dict[str, Any] = {}
-    if ds.get("grammar"):
-        kwargs["grammar"] = ds.get("grammar")
+    sim = cfg.get("simulator") or {}
+    split = str(cfg.get("split"))
+    data_dir = Path(str(_get(cfg, "paths.data_dir"))).expanduser()
+    if split not in SPLIT_SEEDS and not (data_dir / split / "episodes.json.gz").is_file() and not ds.get("new_split"):
+        existing = sorted(p.name for p in data_dir.glob("*") if (p / "episodes.json.gz").is_file()) if data_dir.is_dir() else []
+        raise ValueError(
+            f"split={split!r}: unknown split. Named splits: {', '.join(SPLIT_SEEDS)}"
+            + (f"; generated under {data_dir}: {', '.join(existing)}" if existing else "")
+            + f". To generate a new split of that name, add dataset.new_split=true (or run revolt-dataset split={split}); "
+            "or give an episode file with episodes_path=FILE")
     path = ensure_split(
-        Path(str(_get(cfg, "paths.data_dir"))).expanduser(), str(cfg.get("split")), int(ds.get("houses", 20)),
-        int(ds.get("episodes_per_house", 10)), **kwargs,
+        data_dir, split, int(ds.get("houses", 20)), int(ds.get("episodes_per_house", 10)),
+        grammar=ds.get("grammar") or sim.get("grammar", "default"),
+        grid_resolution_m=float(sim.get("grid_resolution_m", 0.05)),
+        agent_radius_m=float(sim.get("agent_radius_m", 0.18)),
+        agent_height_m=float(sim.get("agent_height_m", 0.88)),
+        camera_height_m=float(sim.get("camera_height_m", 0.88)),
     )
     return Path(path), None
 
@@ -247,6 +258,14 @@ def select_episodes(cfg: Any) -> Selection:
             raise ValueError(f"categories={cats}: {unknown} is the target of no episode in {path}; "
                              f"targets present: {', '.join(present)}")
         episodes = [e for e in episodes if e.object_category in cats]
+    only = cfg.get("episode_ids")
+    if only:
+        only = [str(x) for x in only]
+        unknown = [x for x in only if x not in seen]
+        if unknown:
+            raise ValueError(f"episode_ids: {unknown} not in {path} (e.g. {', '.join(sorted(seen)[:3])})")
+        keep = set(only)
+        episodes = [e for e in episodes if e.episode_id in keep]
     valid, invalid = [], []
     for e in episodes:
         (valid if e.goals and len(e.view_points) else invalid).append(e)

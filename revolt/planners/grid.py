@@ -240,6 +240,11 @@ class OccupancyGrid:
         for q in xy:
             self._paint_disk(q, radius_m, self.max_logodds)
 
+    def forget(self, xy: np.ndarray, radius_m: float = 0.0) -> None:
+        """Turn cells at ``(M, 2)`` episode points (and within ``radius_m``) back to unknown."""
+        for q in np.asarray(xy, dtype=np.float64).reshape(-1, 2):
+            self._paint_disk(q, radius_m, 0.0)
+
     def _paint_disk(self, xy: Sequence[float], radius_m: float, value: float) -> None:
         r = self.resolution_m
         c = (np.asarray(xy, dtype=np.float64) - self.origin) / r - 0.5
@@ -329,7 +334,10 @@ class OccupancyGrid:
         for k in range(1, n):
             if stats[k, cv2.CC_STAT_AREA] < min_size:
                 continue
-            rr, cc = np.nonzero(lab == k)
+            x0, y0 = stats[k, cv2.CC_STAT_LEFT], stats[k, cv2.CC_STAT_TOP]
+            w, h = stats[k, cv2.CC_STAT_WIDTH], stats[k, cv2.CC_STAT_HEIGHT]
+            rr, cc = np.nonzero(lab[y0:y0 + h, x0:x0 + w] == k)
+            rr, cc = rr + y0, cc + x0
             cells = self.cell_to_world(np.stack([rr, cc], 1))
             cen = cells.mean(0)
             pos = cells[int(np.argmin(np.linalg.norm(cells - cen, axis=1)))]
@@ -351,8 +359,10 @@ class OccupancyGrid:
         out = []
         for i in range(1, n):
             if stats[i, cv2.CC_STAT_AREA] >= min_cells:
-                rr, cc = np.nonzero(lab == i)
-                out.append(self.cell_to_world(np.stack([rr, cc], 1)))
+                x0, y0 = stats[i, cv2.CC_STAT_LEFT], stats[i, cv2.CC_STAT_TOP]
+                w, h = stats[i, cv2.CC_STAT_WIDTH], stats[i, cv2.CC_STAT_HEIGHT]
+                rr, cc = np.nonzero(lab[y0:y0 + h, x0:x0 + w] == i)
+                out.append(self.cell_to_world(np.stack([rr + y0, cc + x0], 1)))
         return out
 
     # -- planning ------------------------------------------------------------------------

@@ -9,10 +9,11 @@ Per update, over the mapper's window of the last ``W`` frames:
 3. every cluster's convex hull is a **clique**; each detected object (fused over the
    window) is attached to a clique whose hull contains it or lies within ``attach_m`` of
    it (the one with the nearest obstacle point, when several do);
-4. the Voronoi diagram of the clustered points (the dual of their Delaunay
-   triangulation) approximates the generalised Voronoi diagram (medial axis) of the
-   obstacles. A Voronoi vertex :math:`v` is kept as a navigable **vertex** when its
-   clearance :math:`c(v) = \\min_{p \\in P} \\lVert v - p \\rVert \\ge r` (the agent radius)
+4. the Voronoi diagram of the clustered points :math:`P_c` (the dual of their Delaunay
+   triangulation; the paper triangulates "the scattered points in the convex hull")
+   approximates the generalised Voronoi diagram (medial axis) of the obstacles. A
+   Voronoi vertex :math:`v` (a triangle's circumcentre) is kept as a navigable **vertex**
+   when its clearance :math:`c(v) = \\min_{p \\in P_c} \\lVert v - p \\rVert \\ge r` (the agent radius)
    and it lies inside the window's observed free area (the union of the frames' scan
    polygons). A Voronoi edge :math:`(a, b)` between generators :math:`p, q` has clearance
    :math:`\\operatorname{dist}(p, \\overline{ab})` (both generators are nearest along the

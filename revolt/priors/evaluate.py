@@ -200,7 +200,7 @@ def rollout_metrics(ds: SceneGraphDataset, net: RegionRollout, region_net: Regio
             es.append(e)
             starts.append(s)
     x, adj, labels, lengths = rollout_sequences(gs, es, net.n_max, starts=starts)
-    pred = net(x, adj) @ r_l.T  # (B, n, L)
+    pred = net.logits(net(x, adj), r_l)  # (B, n, L)
     arg = pred.argmax(-1)
     steps = torch.arange(net.n_max).unsqueeze(0)
     mask = (steps >= 1) & (steps < lengths.unsqueeze(1))

@@ -221,7 +221,9 @@ class RegionRollout(nn.Module):
     multiplied element-wise with the embedding matrix :math:`X^\pi` of the regions before
     :math:`i`; the flattened :math:`n \times 16` product is the *attachment* input
     :math:`\mathbf{s}_i` ("which already-seen regions the new region opens from, and what they
-    are"). With :math:`\mathbf{h}_0 = 0`:
+    are"); with ``pooled`` it also carries the mean embedding of the attached regions,
+    :math:`\mathbf{a}_i = \sum_j A_{ij}\mathbf{x}_j / \sum_j A_{ij}` (slot-free, so the same
+    parent is seen the same way at every BFS position). With :math:`\mathbf{h}_0 = 0`:
 
     .. math::
 
@@ -229,20 +231,30 @@ class RegionRollout(nn.Module):
         \mathbf{h}_i = \mathrm{GRU}([\mathbf{s}_i; \mathbf{x}_i], \mathbf{h}_{i-1})
 
     and the label distribution of region :math:`i` is
-    :math:`\operatorname{softmax}_j(\hat{\mathbf{x}}_i^\top \mathbf{r}_j)` over the label
-    embeddings :math:`\mathbf{r}_j` (eq. 6).
+    :math:`\operatorname{softmax}_j(\hat{\mathbf{x}}_i^\top \bar{\mathbf{r}}_j + b_j)` over the
+    label embeddings (eq. 6), with :math:`\bar{\mathbf{r}}_j = \mathbf{r}_j / \|\mathbf{r}_j\|`
+    and a learned per-label bias :math:`b_j` (the label frequency). Both depart from eq. 6's
+    plain :math:`\hat{\mathbf{x}}^\top\mathbf{r}_j`: a label whose mean embedding lies inside the
+    convex hull of the others could never win a plain dot product (see ``docs/priors.md``).
 
     Args:
         embed_dim: region-embedding size (16).
         n_max: the padded sequence size :math:`n` (largest house graph).
         hidden: GRU hidden size.
+        num_labels: number of region labels (size of :math:`b`).
+        pooled: append :math:`\mathbf{a}_i` to :math:`\mathbf{s}_i`.
     """
 
-    def __init__(self, embed_dim: int = 16, n_max: int = 16, hidden: int = 64) -> None:
+    def __init__(self, embed_dim: int = 16, n_max: int = 16, hidden: int = 64, num_labels: int = 1,
+                 pooled: bool = True) -> None:
         super().__init__()
-        self.embed_dim, self.n_max, self.hidden = embed_dim, n_max, hidden
-        self.gru = nn.GRUCell(n_max * embed_dim + embed_dim, hidden)
-        self.head = nn.Sequential(nn.Linear(hidden + n_max * embed_dim, hidden), nn.ReLU(), nn.Linear(hidden, embed_dim))
+        self.embed_dim, self.n_max, self.hidden, self.num_labels = embed_dim, n_max, hidden, num_labels
+        self.pooled = bool(pooled)
+        extra = embed_dim if self.pooled else 0
+        self.gru = nn.GRUCell(n_max * embed_dim + embed_dim + extra, hidden)
+        self.head = nn.Sequential(nn.Linear(hidden + n_max * embed_dim + extra, hidden), nn.ReLU(),
+                                  nn.Linear(hidden, embed_dim))
+        self.label_bias = nn.Parameter(torch.zeros(num_labels))
         self.reset_parameters()
 
     def reset_parameters(self) -> None:
@@ -250,6 +262,12 @@ class RegionRollout(nn.Module):
         for m in self.head:
             if isinstance(m, nn.Linear):
                 m.reset_parameters()
+        with torch.no_grad():
+            self.label_bias.zero_()
+
+    def logits(self, pred: Tensor, r_labels: Tensor) -> Tensor:
+        """:math:`\\hat{\\mathbf{x}}^\\top \\bar{\\mathbf{r}}_j + b_j`: ``(..., d)``, ``(L, d)`` → ``(..., L)``."""
+        return pred @ F.normalize(r_labels, dim=-1).T + self.label_bias
 
     @staticmethod
     def edge_mask(adj: Tensor, embed_dim: int) -> Tensor:
@@ -266,6 +284,9 @@ class RegionRollout(nn.Module):
         b, n, d = x.shape
         masked = self.edge_mask(adj, d) * x.unsqueeze(1)  # (B, n, n, d): row i = A_i ⊙ X
         s = masked.reshape(b, n, n * d)
+        if self.pooled:  # mean embedding of the attached regions (slot-free)
+            a = masked.sum(2) / adj.sum(-1, keepdim=True).clamp(min=1)
+            s = torch.cat([s, a], -1)
         h = x.new_zeros(b, self.hidden)
         preds = []
         for i in range(n):
@@ -274,13 +295,14 @@ class RegionRollout(nn.Module):
         return torch.stack(preds, 1)
 
 
-def rollout_loss(pred: Tensor, r_labels: Tensor, labels: Tensor, mask: Tensor) -> Tensor:
-    r"""Eq. 6: :math:`-\frac{1}{n}\sum_i l_i \log\operatorname{softmax}_j(\hat{\mathbf{x}}_i^\top\mathbf{r}_j)`.
+def rollout_loss(logits: Tensor, labels: Tensor, mask: Tensor) -> Tensor:
+    r"""Eq. 6: :math:`-\frac{1}{n}\sum_i l_i \log\operatorname{softmax}_j(\text{logit}_{ij})` with
+    :math:`\text{logit}_{ij}` = :meth:`RegionRollout.logits` of the predicted embeddings.
 
     Shapes:
-        pred ``(B, n, d)``; r_labels ``(L, d)``; labels ``(B, n)``; mask ``(B, n)`` bool (steps scored).
+        logits ``(B, n, L)``; labels ``(B, n)``; mask ``(B, n)`` bool (steps scored).
     """
-    logp = F.log_softmax(pred @ r_labels.T, dim=-1)
+    logp = F.log_softmax(logits, dim=-1)
     nll = -logp.gather(-1, labels.clamp(min=0).unsqueeze(-1)).squeeze(-1)
     m = mask.float()
     return (nll * m).sum() / m.sum().clamp(min=1)

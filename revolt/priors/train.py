@@ -74,7 +74,7 @@ DEFAULTS: dict[str, Any] = {
     "model": {
         "object": {"layers": 2, "hidden": 32, "dim": 16, "negatives": 5, "loss_on": "both", "dropout": 0.0},
         "region": {"hidden": 64, "mlp_hidden": 32, "negatives": 1.0, "keep_min": 0.3},
-        "rollout": {"hidden": 64, "n_max": None},
+        "rollout": {"hidden": 64, "n_max": None, "pooled": True},
     },
     "trainer": {
         "epochs": {"object": 20, "region": 30, "rollout": 40},
@@ -474,7 +474,7 @@ def _rollout_step(net: RegionRollout, region_net: RegionEmbedding, z_c: torch.Te
     x, adj, labels, lengths = rollout_sequences(graphs, emb, net.n_max, rng=rng)
     steps = torch.arange(net.n_max).unsqueeze(0)
     mask = (steps >= 1) & (steps < lengths.unsqueeze(1))
-    return rollout_loss(net(x, adj), r_l, labels, mask)
+    return rollout_loss(net.logits(net(x, adj), r_l), labels, mask)
 
 
 def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding, z_c: torch.Tensor, r_l: torch.Tensor,
@@ -484,7 +484,7 @@ def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding,
     m, t = cfg["model"]["rollout"], cfg["trainer"]
     n_max = int(m["n_max"] or max(ds["train"].max_regions, 2))
     torch.manual_seed(int(cfg["seed"]) + 2)
-    net = RegionRollout(z_c.shape[1], n_max, int(m["hidden"]))
+    net = RegionRollout(z_c.shape[1], n_max, int(m["hidden"]), r_l.shape[0], bool(m.get("pooled", True)))
     opt = torch.optim.Adam(net.parameters(), lr=float(_per_net(t["lr"], "rollout")), weight_decay=float(t["weight_decay"]))
     rng = np.random.default_rng(int(cfg["seed"]) + 2)
     gen = torch.Generator().manual_seed(int(cfg["seed"]) + 2)
@@ -546,7 +546,7 @@ def _hp_region(net: RegionEmbedding) -> dict[str, Any]:
 
 
 def _hp_rollout(net: RegionRollout) -> dict[str, Any]:
-    return {"embed_dim": net.embed_dim, "n_max": net.n_max, "hidden": net.hidden}
+    return {"embed_dim": net.embed_dim, "n_max": net.n_max, "hidden": net.hidden, "num_labels": net.num_labels, "pooled": net.pooled}
 
 
 def nets_from_checkpoint(ckpt: dict[str, Any]) -> dict[str, torch.nn.Module]:

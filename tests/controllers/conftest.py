@@ -1,8 +1,6 @@
 """A small prochouse house with an obstacle between start and goal, and a point-goal loop."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -64,5 +62,3 @@ def path_length(traj: np.ndarray) -> float:
 def length():
     return path_length
 
-
-__all__ = ["math"]

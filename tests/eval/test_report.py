@@ -103,7 +103,7 @@ def test_shards_merge_into_the_unsharded_table(tmp_path: Path):
     assert len(merged["runs"]) == 1 and merged["runs"][0].complete
     assert merged["summary_csv"] == full["summary_csv"]
     assert merged["category_csv"] == full["category_csv"]
-    table = lambda md: md.split("Notes:")[0]  # noqa: E731 - notes name the shard dirs
+    table = lambda md: md.split("Notes:")[0].rstrip()  # noqa: E731 - notes name the shard dirs
     assert table(merged["markdown"]) == table(full["markdown"])
 
 

@@ -96,7 +96,7 @@ def test_grid_planner_graph(camera, render):
     det = Detection("table", 1.0, (0, 0, 1, 1), position=np.array([2.25, -1.5, 0.8]))
     for i in range(12):
         pose = Pose2D(-1.5, 0.0, i * 2 * math.pi / 12)
-        graph = pl.update({"depth": pl_render(camera, pose)}, pose, [det] if i == 0 else [])
+        graph = pl.update({"depth": render(camera, pose, ROOM)}, pose, [det] if i == 0 else [])
     assert len(graph.vertices) > 20 and len(graph.edges) > 20
     assert (graph.clearance > 0.18).all()
     assert graph.ghosts and any(gh.position[0] > 3.0 for gh in graph.ghosts)
@@ -108,8 +108,3 @@ def test_grid_planner_graph(camera, render):
     assert d.max() <= 0.5 * math.sqrt(2) + 1e-6
     assert pl.frontiers() == pl.frontier_list
 
-
-def pl_render(camera, pose):
-    from conftest import render_depth
-
-    return render_depth(camera, pose, ROOM)

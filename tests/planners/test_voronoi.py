@@ -6,9 +6,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from revolt.planners.graph_types import Clique, Ghost, LocalGraph, ObservedObject
+from revolt.planners.graph_types import LocalGraph, ObservedObject
 from revolt.planners.voronoi import (
-    VoronoiPlanner,
     build_local_graph,
     convex_hull,
     polygon_distance,

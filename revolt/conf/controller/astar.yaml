@@ -13,6 +13,6 @@ obstacle_max_z_m: 0.98    # obstacle height band, upper end, metres
 unknown_cost: 1.0         # path cost factor of unknown cells (free = 1)
 proximity_m: 0.4          # clearance below which paths pay extra, metres
 proximity_cost: 2.0       # extra cost factor at zero clearance
-recovery_after: 3         # collisions in a row before the stuck-recovery turn
-max_collisions: 30        # collisions towards one goal before status failed
-patience_steps: 120       # steps without getting closer before status failed
+recovery_after: 4         # forward steps in a row that did not move before the stuck recovery
+max_collisions: 60        # short forward steps (contacts) towards one goal before status failed
+patience_steps: 200       # steps without getting closer before status failed

@@ -14,8 +14,6 @@ seed: 0
 eval:
   mode: independent
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       ablation: full,no_priors,no_bonus,no_distance,cooccurrence

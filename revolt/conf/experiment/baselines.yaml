@@ -12,8 +12,6 @@ seed: 0
 eval:
   mode: independent
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       agent: random,frontier,oracle

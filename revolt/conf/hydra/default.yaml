@@ -8,4 +8,6 @@ job:
   chdir: false
   config:
     override_dirname:
-      exclude_keys: [experiment, sweep, paths.data_dir, paths.root_dir]
+      # values that are paths would become nested folders: keep them out of job dir names
+      exclude_keys: [experiment, sweep, paths.data_dir, paths.root_dir, paths.checkpoint, paths.cache_dir,
+                     episodes_path, houses_dir, eval.shard, out, checkpoint, prior.checkpoint]

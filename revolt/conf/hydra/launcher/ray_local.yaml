@@ -1,6 +1,6 @@
 # @package hydra.launcher
 # Hydra's Ray launcher on a Ray instance started on this machine (pip install 'revolt[ray]').
-#   revolt-eval -m hydra/launcher=ray_local experiment=ablation
+#   revolt-eval -m hydra/launcher=ray_local agent=revolt ablation=full,no_priors,no_bonus,no_distance,cooccurrence
 #   revolt-eval -m hydra/launcher=ray_local hydra.launcher.ray.init.num_cpus=8 reasoner=uct,greedy
 # For a running cluster use hydra/launcher=ray with hydra.launcher.ray.init.address=auto (docs/scale-out.md).
 defaults:

@@ -1,6 +1,6 @@
 # @package hydra.launcher
 # SLURM through submitit (pip install 'revolt[slurm]'): one sweep = one SLURM job array.
-#   revolt-eval -m hydra/launcher=slurm hydra.launcher.partition=cpu experiment=ablation
+#   revolt-eval -m hydra/launcher=slurm hydra.launcher.partition=cpu agent=revolt ablation=full,no_priors
 #   revolt-eval -m hydra/launcher=slurm eval.shard=0/4,1/4,2/4,3/4     # a sharded evaluation
 # Every key of hydra/launcher=submitit_slurm can be overridden (docs/scale-out.md).
 defaults:
