@@ -14,10 +14,12 @@ on HM3D). It uses depth + GPS/compass + the detector, nothing else:
    nearest cell). The goal is the cluster of least cost
 
    .. math::
-       J(f) = d_f - \\lambda \\min(|f|\\, r, \\ell_{max}),
+       J(f) = d_f - \\lambda \\min(|f|\\, r, \\ell_{max}) + \\mu\\, |\\Delta\\theta_f| / \\pi,
 
    :math:`|f|` its number of cells of size :math:`r` (so :math:`|f| r` is its length,
-   metres), :math:`\\lambda` = ``size_weight``, :math:`\\ell_{max}` = ``size_cap_m``. The
+   metres), :math:`\\lambda` = ``size_weight``, :math:`\\ell_{max}` = ``size_cap_m``,
+   :math:`\\Delta\\theta_f` the turn from the robot's heading to the frontier's bearing and
+   :math:`\\mu` = ``turn_weight_m`` (turning round costs steps and favours dithering). The
    current goal is kept while it is still a frontier unless another is better by
    ``switch_margin_m`` (no dithering between two frontiers). A goal the controller fails to
    reach is black-listed (``blacklist_radius_m``) for the episode.
@@ -107,6 +109,10 @@ class FrontierAgent(Agent):
         watch_steps: no net motion (≤ 0.2 m) over this many steps — dithering turns or forward
             steps into an unseen obstacle — triggers a recovery: turn to the longest free run
             of the robot's own map and step forward twice; the goal is black-listed.
+        unknown_cost: path cost factor of unknown cells in the frontier distances (free = 1).
+        turn_weight_m: :math:`\\mu`, metres of cost of a frontier straight behind the robot.
+        target_patience_steps: STOP within ``give_up_distance_m`` of the target once the distance
+            has not shrunk (by 5 cm) for this many steps.
         seed: the agent's seed (also the detector's noise seed).
     """
 
@@ -130,6 +136,9 @@ class FrontierAgent(Agent):
         give_up_distance_m: float = 0.95,
         max_target_failures: int = 2,
         watch_steps: int = 10,
+        unknown_cost: float = 1.5,
+        target_patience_steps: int = 6,
+        turn_weight_m: float = 1.0,
         seed: int = 0,
         **unused: Any,
     ) -> None:
@@ -163,6 +172,12 @@ class FrontierAgent(Agent):
         self.give_up_distance_m = float(give_up_distance_m)
         self.max_target_failures = int(max_target_failures)
         self.watch_steps = max(int(watch_steps), 3)
+        if not float(unknown_cost) >= 1.0:
+            raise ValueError(f"agent frontier: unknown_cost must be >= 1, got {unknown_cost!r}")
+        self.unknown_cost = float(unknown_cost)
+        self.target_patience_steps = int(target_patience_steps)
+        self.turn_weight_m = float(turn_weight_m)
+        self._target_best, self._target_since = math.inf, 0
         self.objects: list[SeenObject] = []
         self.context: AgentContext | None = None
 
@@ -238,10 +253,15 @@ class FrontierAgent(Agent):
 
     # -- frontier choice --------------------------------------------------------------------------
     def _distances(self, pose: Pose2D) -> np.ndarray:
-        """Geodesic distance (metres) from the robot to every cell over known-free cells."""
+        """Path distance (metres) from the robot to every cell: free cells cost 1 per metre,
+        unknown ones ``unknown_cost`` (the map from depth is sparse: free space is only what the
+        rays reached, so paths may cross unseen floor), cells closer than the radius to an
+        obstacle are impassable (less one cell: obstacles in a map from depth come out about a
+        cell too thick)."""
         g = self.planner.grid
-        trav = g.traversable(self.radius_m, unknown_ok=False)
+        trav = g.traversable(max(self.radius_m - g.resolution_m, 0.0), unknown_ok=True)
         cost = np.where(trav, 1.0, np.inf)
+        cost[trav & g.unknown] = self.unknown_cost
         s = g.world_to_cell(pose.xy)
         if not g.in_grid(s):
             return np.full(g.shape, np.inf)
@@ -256,7 +276,7 @@ class FrontierAgent(Agent):
     def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
         """``(goal point, cost J)`` of the best frontier, or ``(None, inf)``."""
         g = self.planner.grid
-        frontiers = g.frontiers(self.min_frontier_cells, radius_m=self.radius_m)
+        frontiers = g.frontiers(self.min_frontier_cells, radius_m=max(self.radius_m - g.resolution_m, 0.0))
         self.frontier_goals = []
         if not frontiers:
             return None, math.inf
@@ -276,7 +296,10 @@ class FrontierAgent(Agent):
             if self._blacklisted(point):
                 continue
             self.frontier_goals.append(point)
-            j = float(d[i]) - self.size_weight * min(f.size * g.resolution_m, self.size_cap_m)
+            bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
+            turn = abs(math.remainder(bearing - pose.yaw, 2 * math.pi))
+            j = (float(d[i]) - self.size_weight * min(f.size * g.resolution_m, self.size_cap_m)
+                 + self.turn_weight_m * turn / math.pi)
             if j < best_j:
                 best, best_j = point, j
         return best, best_j
@@ -301,7 +324,9 @@ class FrontierAgent(Agent):
             self._queue = []
             action = int(self._decide(obs, pose, seen))
             if action != int(Action.STOP) and self._stuck(pose, action):
-                action = self._recover(pose)
+                near = self.goal_kind == "target" and self.goal_object is not None and \
+                    float(np.linalg.norm(self.goal_object.nearest - pose.xy)) <= self.give_up_distance_m
+                action = int(Action.STOP) if near else self._recover(pose)
         self._recent.append((action, pose.x, pose.y, pose.yaw))
         del self._recent[: -self.watch_steps]
         return int(action)
@@ -309,16 +334,15 @@ class FrontierAgent(Agent):
     # -- watchdog ----------------------------------------------------------------------------
     def _check_bump(self, pose: Pose2D) -> bool:
         """Whether the last forward step did not move (an obstacle the depth camera cannot see:
-        below its field of view or closer than its minimum range). The spot just ahead is marked
-        occupied in the robot's map and the heading remembered as blocked there."""
+        below its field of view or closer than its minimum range); the heading is remembered as
+        blocked at that spot (the map is left alone: a mark there, inflated by the radius, would
+        close the narrow passage the robot grazed)."""
         if not self._recent or self._recent[-1][0] != int(Action.MOVE_FORWARD):
             return False
         _, x, y, yaw = self._recent[-1]
         if math.hypot(pose.x - x, pose.y - y) >= 0.05:
             return False
         self._blocked.append((pose.x, pose.y, pose.yaw))
-        ahead = pose.xy + (self.radius_m + 0.05) * np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
-        self.planner.grid.mark_occupied(ahead[None], radius_m=0.0)
         return True
 
     def _heading_blocked(self, pose: Pose2D, yaw: float) -> bool:
@@ -355,7 +379,6 @@ class FrontierAgent(Agent):
             self.goal_object.failures += 1
         self.goal_kind, self.goal, self.goal_object = "none", None, None
         self._since_choice = self.replan_steps
-        self.controller.reset(self.context)  # type: ignore[arg-type]
         g = self.planner.grid
         trav = g.traversable(self.radius_m, unknown_ok=True)
         n_turn = max(int(round(2 * math.pi / math.radians(self.context.action_spec.turn_deg))), 1)
@@ -392,6 +415,13 @@ class FrontierAgent(Agent):
             self.turns_left = 0
             if self.goal_kind != "target" or self.goal_object is not tgt:
                 self.goal_kind, self.goal_object = "target", tgt
+                self._target_best, self._target_since = math.inf, 0
+            if d < self._target_best - 0.05:
+                self._target_best, self._target_since = d, 0
+            else:
+                self._target_since += 1
+            if d <= self.give_up_distance_m and self._target_since >= self.target_patience_steps:
+                return int(Action.STOP)  # as close as it gets (the object stands on or behind furniture)
             self.goal = tgt.nearest.copy()
             a = self.controller.act(obs, pose, self.goal, self.stop_distance_m)
             st = self.controller.status
@@ -400,7 +430,6 @@ class FrontierAgent(Agent):
             if st == ControlStatus.FAILED:
                 tgt.failures += 1
                 self.goal_kind, self.goal_object, self.goal = "none", None, None
-                self.controller.reset(self.context)  # type: ignore[arg-type]
                 return self._explore(obs, pose)
             return int(a)
         if self.turns_left > 0:
@@ -427,8 +456,6 @@ class FrontierAgent(Agent):
                     point, cost = self._choose_frontier(pose)
                 if point is None:
                     return int(Action.STOP)  # explored everything reachable; the target is not here
-            if self.goal is None or np.linalg.norm(point - self.goal) > 1e-6:
-                self.controller.reset(self.context)  # type: ignore[arg-type]
             self.goal, self.goal_cost, self.goal_kind = np.asarray(point, dtype=np.float64), cost, "frontier"
         a = self.controller.act(obs, pose, self.goal, self.goal_tolerance_m)
         st = self.controller.status
@@ -440,7 +467,6 @@ class FrontierAgent(Agent):
             point, cost = self._choose_frontier(pose)
             if point is None:
                 return int(Action.STOP) if not self.blacklist else int(self.turn_dir)
-            self.controller.reset(self.context)  # type: ignore[arg-type]
             self.goal, self.goal_cost, self.goal_kind = np.asarray(point, dtype=np.float64), cost, "frontier"
             self._since_choice = 0
             a = self.controller.act(obs, pose, self.goal, self.goal_tolerance_m)

@@ -40,9 +40,9 @@ graph:                      # edge weight ω = hop_decay^hops · exp(-distance /
 model:
   object:                   # edge-weighted GraphSAGE (eqs. 1-2)
     layers: 2               # K aggregation layers
-    hidden: 32              # hidden size
+    hidden: 64              # hidden size
     dim: 16                 # embedding size of z_c
-    negatives: 5            # Q negative samples per positive edge
+    negatives: 1            # Q negative samples per positive edge
     loss_on: both           # node | category (the paper's category-mean overwrite) | both
     dropout: 0.0            # dropout between layers
   region:                   # GCN region embedding (eq. 3)
@@ -53,14 +53,16 @@ model:
   rollout:                  # conditional GraphRNN (eqs. 4-6)
     hidden: 64              # GRU hidden size
     n_max: null             # padded sequence size n; null = the largest training house
+    pooled: false           # also feed the mean embedding of the attached regions (slot-free)
+    partial_views: 3        # per house, region embeddings of this many random object subsets (+ the full one)
 
 trainer:
   epochs:                   # at most this many epochs per net (early stopping on val loss)
-    object: 20
+    object: 30
     region: 30
-    rollout: 40
+    rollout: 60
   lr:                       # Adam learning rate per net
-    object: 0.01
+    object: 0.02
     region: 0.01
     rollout: 0.005
   batch_houses: 64          # houses per batch

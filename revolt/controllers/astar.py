@@ -149,6 +149,7 @@ class AStarController(Controller):
         self._collisions_in_row = 0
         self._best = math.inf
         self._since_best = 0
+        self._visits: dict[tuple[int, int], int] = {}
 
     # -- episode / goal ----------------------------------------------------------------
     def reset(self, context: AgentContext) -> None:
@@ -177,6 +178,7 @@ class AStarController(Controller):
         self._collisions_in_row = 0
         self._best = math.inf
         self._since_best = 0
+        self._visits: dict[tuple[int, int], int] = {}
 
     @property
     def inflation_m(self) -> float:
@@ -202,11 +204,11 @@ class AStarController(Controller):
         st = self.mapper.integrate(obs["depth"], pose, pitch_rad)
         self.grid.integrate(st, robot_radius_m=max(self.radius_m - self.grid.resolution_m, 0.0))
 
-    def _mark_ahead(self, pose: Pose2D) -> None:
-        """Mark a short arc of cells just ahead of the robot occupied (remembered, so that
-        :meth:`_forget_marks` can undo it)."""
+    def _mark_ahead(self, pose: Pose2D, yaw: float | None = None) -> None:
+        """Mark a short arc of cells just ahead of the robot (or towards ``yaw``) occupied
+        (remembered, so that :meth:`_forget_marks` can undo it)."""
         ahead = self.radius_m + 0.5 * self.forward_step_m
-        angs = pose.yaw + np.linspace(-0.6, 0.6, 7)
+        angs = (pose.yaw if yaw is None else yaw) + np.linspace(-0.6, 0.6, 7)
         pts = pose.xy + ahead * np.stack([np.cos(angs), np.sin(angs)], 1)
         self.grid.mark_occupied(pts, radius_m=self.grid.resolution_m)
         self._marks.append(pts)
@@ -291,6 +293,9 @@ class AStarController(Controller):
             self._new_goal()  # a new goal: status back to running
             self._goal = goal
         self.observe(obs, pose, pitch_rad)
+        cell = self._key(pose.xy, 0.0)[:2]
+        if self._last_pose is None or self._key(self._last_pose.xy, 0.0)[:2] != cell:
+            self._visits[cell] = self._visits.get(cell, 0) + 1
         action = self._decide(pose, goal, tolerance_m)
         self._last_pose = pose
         self._last_action = action
@@ -326,8 +331,11 @@ class AStarController(Controller):
     def _detour(self, pose: Pose2D, goal: np.ndarray, tolerance_m: float) -> int:
         """Steering with blocked steps: of the headings reachable by turns, within 90° of the
         way-point's direction, the feasible one nearest to it wins (forward if it is the
-        current heading and within the tolerance, or the only choice); if none is feasible,
-        the blockage goes on the map and the path is re-planned."""
+        current heading and within the tolerance, or the only choice). If none is feasible,
+        or none within 45° while a step within 45° collided here, the blockage goes on the
+        map (towards the way-point) and the path is re-planned - the latter only where the
+        robot keeps coming back (a cell entered three times), so one detour does not close
+        a passage."""
         assert self.waypoint is not None
         d = self.waypoint - pose.xy
         want = math.atan2(d[1], d[0])
@@ -343,6 +351,15 @@ class AStarController(Controller):
                 cand = (err, abs(k))
                 if best is None or cand < best:
                     best, k_best = cand, k
+        here = self._key(pose.xy, 0.0)[:2]
+        if best is not None and best[0] > math.pi / 4 and self._visits.get(here, 0) >= 3:
+            # back here again, with no way roughly towards the way-point, and a step that way
+            # collided here: the path runs into something the map does not show - show it
+            toward = [k for k in range(-n + 1, n + 1)
+                      if abs(wrap_angle(pose.yaw + k * self.turn_rad - want)) <= math.pi / 4]
+            if any(self._key(pose.xy, pose.yaw + k * self.turn_rad) in self._blocked for k in toward):
+                self._mark_ahead(pose, want)
+                return self._plan_action(pose, goal, tolerance_m)
         if best is not None:
             if k_best == 0:
                 return int(Action.MOVE_FORWARD)

@@ -102,11 +102,16 @@ class HouseGraph:
         return int(self.region_label.shape[0])
 
     def region_neighbours(self) -> list[list[int]]:
-        nb: list[list[int]] = [[] for _ in range(self.num_regions)]
-        for i, j in self.region_edges.T.tolist():
-            nb[i].append(j)
-            nb[j].append(i)
-        return [sorted(set(x)) for x in nb]
+        """Sorted neighbour lists of the house graph (computed once)."""
+        nb = self.__dict__.get("_nb")
+        if nb is None:
+            acc: list[set[int]] = [set() for _ in range(self.num_regions)]
+            for i, j in self.region_edges.T.tolist():
+                acc[i].add(j)
+                acc[j].add(i)
+            nb = [sorted(x) for x in acc]
+            self.__dict__["_nb"] = nb
+        return nb
 
 
 def _norm_name(s: str) -> str:

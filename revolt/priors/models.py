@@ -246,7 +246,7 @@ class RegionRollout(nn.Module):
     """
 
     def __init__(self, embed_dim: int = 16, n_max: int = 16, hidden: int = 64, num_labels: int = 1,
-                 pooled: bool = True) -> None:
+                 pooled: bool = False) -> None:
         super().__init__()
         self.embed_dim, self.n_max, self.hidden, self.num_labels = embed_dim, n_max, hidden, num_labels
         self.pooled = bool(pooled)

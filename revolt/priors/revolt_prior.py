@@ -7,7 +7,7 @@ All values share one embedding space (the paper's "unified paradigm"):
     \\text{object\\_value}(c, t) &= \\sigma(\\mathbf{z}_c^\\top \\mathbf{z}_t) \\\\
     \\text{objects\\_value}(O, t) &= \\sigma(\\mathbf{r}(O)^\\top \\mathbf{z}_t) \\\\
     \\text{region\\_distribution}(O) &= \\operatorname{softmax}\\hat{l}(\\mathbf{r}(O)) \\\\
-    \\text{next\\_region\\_distribution}(O_1..O_k) &= \\operatorname{softmax}_l(\\hat{\\mathbf{x}}_{k+1}^\\top \\mathbf{r}_l) \\\\
+    \\text{next\\_region\\_distribution}(O_1..O_k) &= \\operatorname{softmax}_l(\\hat{\\mathbf{x}}_{k+1}^\\top \\bar{\\mathbf{r}}_l + b_l) \\\\
     \\text{rollout\\_value}(O_1..O_k, t) &= \\textstyle\\sum_l p(l)\\, \\sigma(\\mathbf{r}_l^\\top \\mathbf{z}_t)
 
 with :math:`\\mathbf{z}_c` the category embeddings (GraphSAGE), :math:`\\mathbf{r}(O)` the GCN
@@ -79,6 +79,8 @@ class _RolloutNet:
     def __init__(self, state: dict[str, Any], hp: dict[str, Any]) -> None:
         g = {k: np.asarray(v, dtype=np.float64) for k, v in state.items()}
         self.n_max, self.d, self.hidden = int(hp["n_max"]), int(hp["embed_dim"]), int(hp["hidden"])
+        self.pooled = bool(hp.get("pooled", False))
+        self.label_bias = g["label_bias"]
         self.w_ih, self.w_hh = g["gru.weight_ih"], g["gru.weight_hh"]
         self.b_ih, self.b_hh = g["gru.bias_ih"], g["gru.bias_hh"]
         self.h1, self.hb1 = g["head.0.weight"].T, g["head.0.bias"]
@@ -99,17 +101,23 @@ class _RolloutNet:
         k = min(regions.shape[0], self.n_max - 1)
         xs = regions[-k:] if k else regions[:0]
         h = np.zeros(self.hidden)
-        s = np.zeros(self.n_max * self.d)
         for i in range(k):
-            s[:] = 0.0
-            if i >= 1:
-                s[(i - 1) * self.d: i * self.d] = xs[i - 1]
-            h = self._gru(np.concatenate([s, xs[i]]), h)
-        s[:] = 0.0
-        if k >= 1:
-            s[(k - 1) * self.d: k * self.d] = xs[k - 1]
-        a = np.maximum(np.concatenate([h, s]) @ self.h1 + self.hb1, 0.0)
+            h = self._gru(np.concatenate([self._attach(xs, i), xs[i]]), h)
+        a = np.maximum(np.concatenate([h, self._attach(xs, k)]) @ self.h1 + self.hb1, 0.0)
         return a @ self.h2 + self.hb2
+
+    def _attach(self, xs: np.ndarray, i: int) -> np.ndarray:
+        """:math:`\\mathbf{s}_i` of a chain: region i opens from region i-1 (slot i-1)."""
+        s = np.zeros(self.n_max * self.d + (self.d if self.pooled else 0))
+        if i >= 1:
+            s[(i - 1) * self.d: i * self.d] = xs[i - 1]
+            if self.pooled:
+                s[self.n_max * self.d:] = xs[i - 1]
+        return s
+
+    def logits(self, x: np.ndarray, r_l: np.ndarray) -> np.ndarray:
+        rn = r_l / np.maximum(np.linalg.norm(r_l, axis=1, keepdims=True), 1e-12)
+        return rn @ x + self.label_bias
 
 
 @PRIORS.register("revolt")
@@ -173,7 +181,7 @@ class RevoltPrior(Prior):
             return hit
         regions = np.stack([self._region(k)[0] for k in keys]) if keys else np.zeros((0, self.z.shape[1]))
         x = self.rollout_net.predict_next(regions)
-        return self._remember(("n", keys), _softmax(self.r_l @ x))
+        return self._remember(("n", keys), _softmax(self.rollout_net.logits(x, self.r_l)))
 
     # -- Prior interface ----------------------------------------------------------------
     def object_value(self, category: str, target: str) -> float:

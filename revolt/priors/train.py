@@ -72,14 +72,14 @@ DEFAULTS: dict[str, Any] = {
     },
     "graph": {"length_scale_m": 4.0, "hop_decay": 0.5},
     "model": {
-        "object": {"layers": 2, "hidden": 32, "dim": 16, "negatives": 5, "loss_on": "both", "dropout": 0.0},
+        "object": {"layers": 2, "hidden": 64, "dim": 16, "negatives": 1, "loss_on": "both", "dropout": 0.0},
         "region": {"hidden": 64, "mlp_hidden": 32, "negatives": 1.0, "keep_min": 0.3},
-        "rollout": {"hidden": 64, "n_max": None, "pooled": True},
+        "rollout": {"hidden": 64, "n_max": None, "pooled": False, "partial_views": 3},
     },
     "trainer": {
-        "epochs": {"object": 20, "region": 30, "rollout": 40},
+        "epochs": {"object": 30, "region": 30, "rollout": 60},
         "batch_houses": 64,
-        "lr": {"object": 0.01, "region": 0.01, "rollout": 0.005},
+        "lr": {"object": 0.02, "region": 0.01, "rollout": 0.005},
         "weight_decay": 0.0,
         "patience": 5,
         "threads": 2,
@@ -151,6 +151,16 @@ def _check_seed_ranges(seeds: dict[str, int], counts: dict[str, int]) -> None:
             )
 
 
+def _generator_fingerprint() -> str:
+    """Hash of the house generator's source: a cached dataset is rebuilt when it changes."""
+    import revolt.scenes.generator as gen
+
+    try:
+        return hashlib.sha256(Path(gen.__file__).read_bytes()).hexdigest()[:12]
+    except OSError:  # pragma: no cover - zipped install
+        return "unknown"
+
+
 def build_datasets(cfg: dict[str, Any], vocab: tuple[list[str], list[str]] | None = None,
                    progress: bool = True) -> tuple[dict[str, SceneGraphDataset], dict[str, Any]]:
     """Train/val/test scene-graph datasets from the config (generated, or read from dirs).
@@ -201,8 +211,8 @@ def build_datasets(cfg: dict[str, Any], vocab: tuple[list[str], list[str]] | Non
             out[s] = SceneGraphDataset.from_houses(hs, cats, labs, params, source=str(d["test_dir"]))
             continue
         key = hashlib.sha256(json.dumps(
-            [BUILDER_VERSION, grammar.digest, grammar.name, s, seeds[s], counts[s], cats, labs,
-             params.length_scale_m, params.hop_decay]).encode()).hexdigest()[:16]
+            [BUILDER_VERSION, grammar.digest, grammar.name, _generator_fingerprint(), s, seeds[s], counts[s], cats,
+             labs, params.length_scale_m, params.hop_decay]).encode()).hexdigest()[:16]
         path = cache_root / f"{grammar.name}_{s}_{seeds[s]}_{counts[s]}_{key}.pkl"
         ds = None
         if d.get("cache", True) and path.is_file():
@@ -467,24 +477,40 @@ def _partial_embeddings(graphs: Sequence[Any], net: RegionEmbedding, z_c: torch.
     return [r[ptr[i]: ptr[i + 1]] for i in range(len(graphs))]
 
 
-def _rollout_step(net: RegionRollout, region_net: RegionEmbedding, z_c: torch.Tensor, r_l: torch.Tensor,
-                  graphs: Sequence[Any], keep_min: float, rng: np.random.Generator | None,
-                  gen: torch.Generator | None) -> torch.Tensor:
-    emb = _partial_embeddings(graphs, region_net, z_c, keep_min, gen)
+def _rollout_step(net: RegionRollout, r_l: torch.Tensor, graphs: Sequence[Any], emb: Sequence[np.ndarray],
+                  rng: np.random.Generator | None) -> torch.Tensor:
     x, adj, labels, lengths = rollout_sequences(graphs, emb, net.n_max, rng=rng)
     steps = torch.arange(net.n_max).unsqueeze(0)
     mask = (steps >= 1) & (steps < lengths.unsqueeze(1))
     return rollout_loss(net.logits(net(x, adj), r_l), labels, mask)
 
 
+def _embedding_variants(graphs: Sequence[Any], region_net: RegionEmbedding, z_c: torch.Tensor, keep_min: float,
+                        n_partial: int, gen: torch.Generator) -> list[list[np.ndarray]]:
+    """Per house: its region embeddings from all objects, then ``n_partial`` versions from
+    random subsets (each region keeps a U(keep_min, 1) fraction), as seen mid-episode."""
+    out: list[list[np.ndarray]] = [[] for _ in graphs]
+    for v in range(n_partial + 1):
+        for bi in _batches(len(graphs), 512, None):
+            embs = _partial_embeddings([graphs[i] for i in bi], region_net, z_c, keep_min, gen if v else None)
+            for i, e in zip(bi.tolist(), embs):
+                out[i].append(e)
+    return out
+
+
 def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding, z_c: torch.Tensor, r_l: torch.Tensor,
                   cfg: dict[str, Any], logger: LossLog, deadline: float | None = None
                   ) -> tuple[RegionRollout, dict[str, Any]]:
-    """Conditional GraphRNN (eqs. 4–6); returns the net and stats."""
+    """Conditional GraphRNN (eqs. 4–6); returns the net and stats.
+
+    The region embeddings come from the frozen region net: per training house the full
+    version and ``model.rollout.partial_views`` partial ones (random object subsets),
+    one drawn per house and step.
+    """
     m, t = cfg["model"]["rollout"], cfg["trainer"]
     n_max = int(m["n_max"] or max(ds["train"].max_regions, 2))
     torch.manual_seed(int(cfg["seed"]) + 2)
-    net = RegionRollout(z_c.shape[1], n_max, int(m["hidden"]), r_l.shape[0], bool(m.get("pooled", True)))
+    net = RegionRollout(z_c.shape[1], n_max, int(m["hidden"]), r_l.shape[0], bool(m.get("pooled", False)))
     opt = torch.optim.Adam(net.parameters(), lr=float(_per_net(t["lr"], "rollout")), weight_decay=float(t["weight_decay"]))
     rng = np.random.default_rng(int(cfg["seed"]) + 2)
     gen = torch.Generator().manual_seed(int(cfg["seed"]) + 2)
@@ -493,14 +519,17 @@ def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding,
     epochs = int(_per_net(t["epochs"], "rollout"))
     train_g = [g for g in ds["train"].graphs if g.num_regions >= 2]
     val_g = [g for g in ds["val"].graphs if g.num_regions >= 2]
+    region_net.eval()
+    views = _embedding_variants(train_g, region_net, z_c, keep_min, int(m.get("partial_views", 3)), gen)
+    val_emb = [v[0] for v in _embedding_variants(val_g, region_net, z_c, keep_min, 0, gen)]
     bs = int(t["batch_houses"])
     step, ep_run = 0, 0
-    region_net.eval()
     bar = _progress(epochs * math.ceil(len(train_g) / bs), "rollout (c-GraphRNN)", bool(t["progress"]))
     for ep in range(epochs):
         net.train()
         for bi in _batches(len(train_g), bs, rng):
-            loss = _rollout_step(net, region_net, z_c, r_l, [train_g[i] for i in bi], keep_min, rng, gen)
+            emb = [views[i][int(rng.integers(len(views[i])))] for i in bi]
+            loss = _rollout_step(net, r_l, [train_g[i] for i in bi], emb, rng)
             opt.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), 5.0)
@@ -512,7 +541,7 @@ def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding,
         net.eval()
         vrng = np.random.default_rng(12345)
         with torch.no_grad():
-            vl = float(np.mean([float(_rollout_step(net, region_net, z_c, r_l, [val_g[i] for i in bi], keep_min, vrng, None))
+            vl = float(np.mean([float(_rollout_step(net, r_l, [val_g[i] for i in bi], [val_emb[i] for i in bi], vrng))
                                 for bi in _batches(len(val_g), bs, None)]))
         logger.add("rollout", "val", ep, step, vl)
         ep_run = ep + 1

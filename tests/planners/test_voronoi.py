@@ -1,8 +1,11 @@
 import math
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis.configuration import set_hypothesis_home_dir
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -108,6 +111,8 @@ def test_polygon_distance_and_hull_degenerate():
     assert convex_hull(np.array([[1.0, 1.0], [1.0, 1.0]])).shape == (1, 2)
 
 
+# hypothesis caches under its home directory (default ./.hypothesis): keep it out of the repo
+set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "revolt-hypothesis")
 finite = st.floats(-20, 20, allow_nan=False, allow_infinity=False, width=32)
 
 
