@@ -308,10 +308,14 @@ class FrontierAgent(Agent):
         return self.goal is not None and any(np.linalg.norm(self.goal - p) < 0.3 for p in self.frontier_goals)
 
     # -- acting ------------------------------------------------------------------------------------
+    def _perceive(self, obs: Observations, pose: Pose2D) -> list[Detection]:
+        """Integrate the frame into the map and detect objects (subclasses sense more)."""
+        self.planner.integrate(obs, pose, 0.0)
+        return self.detector.detect(obs, 0.0)
+
     def act(self, obs: Observations) -> int:
         pose = Pose2D.from_gps_compass(obs)
-        self.planner.integrate(obs, pose, 0.0)
-        seen = self._remember(self.detector.detect(obs, 0.0), pose)
+        seen = self._remember(self._perceive(obs, pose), pose)
         self.steps += 1
         self._steps_total += 1
         bumped = self._check_bump(pose)

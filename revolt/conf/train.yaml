@@ -68,6 +68,6 @@ trainer:
   batch_houses: 64          # houses per batch
   weight_decay: 0.0         # Adam weight decay
   patience: 5               # epochs without val-loss gain before stopping a net
-  threads: 2                # torch CPU threads
+  threads: 1                # torch CPU threads (1 is fastest for these small nets on a shared machine)
   progress: true            # tqdm progress bars
   max_minutes: null         # stop every net's training after this wall time (null = no limit)

@@ -497,9 +497,23 @@ class VoronoiPlanner(Planner):
         Returns:
             The new :class:`LocalGraph` (also kept as :attr:`graph`).
         """
+        self.integrate(obs, pose, detections, pitch_rad)
+        return self.build_graph()
+
+    def integrate(
+        self, obs: Observations, pose: Pose2D, detections: Sequence[Detection] = (), pitch_rad: float = 0.0
+    ) -> None:
+        """Add one frame to the window without rebuilding the graph (the cheap half of
+        :meth:`update`; agents that need the graph only every few steps call this)."""
         self.mapper.integrate(obs["depth"], pose, pitch_rad)
         self.objects.add(detections, pose)
-        self._rebuild_free_mask()
+        self._free_stale = True
+
+    def build_graph(self) -> LocalGraph:
+        """Rebuild the local graph over the current window (the costly half of :meth:`update`)."""
+        if getattr(self, "_free_stale", True):
+            self._rebuild_free_mask()
+            self._free_stale = False
         self.graph = build_local_graph(
             self.mapper.obstacles_xy(),
             radius_m=self.radius_m,

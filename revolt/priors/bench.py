@@ -9,7 +9,7 @@
 
 Parameters (``revolt-bench train_priors.houses=300``)::
 
-    train_priors: {houses: 400, val: 60, test: 100, threads: 2, epochs: null}
+    train_priors: {houses: 400, val: 60, test: 100, threads: 1, epochs: null}
     prior_calls:  {sets: 200, repeats: 20}
 """
 from __future__ import annotations
@@ -36,7 +36,7 @@ def bench_train_priors(cfg: DictConfig) -> dict[str, Any]:
             "paths": {"cache_dir": f"{tmp}/cache"},
             "data": {"houses": {"train": n, "val": int(p.get("val", 60)), "test": int(p.get("test", 100))},
                      "cache": False},
-            "trainer": {"progress": False, "threads": int(p.get("threads", 2))},
+            "trainer": {"progress": False, "threads": int(p.get("threads", 1))},
         }
         if p.get("epochs"):
             run_cfg["trainer"]["epochs"] = int(p["epochs"])

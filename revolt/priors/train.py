@@ -82,7 +82,7 @@ DEFAULTS: dict[str, Any] = {
         "lr": {"object": 0.02, "region": 0.01, "rollout": 0.005},
         "weight_decay": 0.0,
         "patience": 5,
-        "threads": 2,
+        "threads": 1,
         "progress": True,
         "max_minutes": None,
     },

@@ -1,14 +1,19 @@
-# The ReVoLT hierarchy (paper §III-F): detector -> planner -> topological graph + reasoner ->
-# controller; components come from the detector/prior/reasoner/planner/controller groups.
-#   revolt-eval agent=revolt reasoner=uct planner=voronoi
+# The ReVoLT hierarchy (paper §III-F): detector -> planner (Voronoi local graph) -> topological
+# graph + reasoner (UCT, priors from the prior group) -> controller. It shares the frontier agent's
+# navigation machinery (target memory and approach, STOP rule, look-around, stuck recovery).
+#   revolt-eval agent=revolt reasoner=uct planner=voronoi prior=revolt
 type: revolt
-initial_turns: 12          # left turns of the start look-around (12 x 30 deg = 360 deg)
-graph_every_steps: 1       # rebuild the local graph / fuse the topological graph this often, steps
-replan_every_steps: 5      # re-run the reasoner this often while following a sub-goal, steps
-switch_margin: 0.1         # a new node must beat the current sub-goal's score by this to switch
-subgoal_tolerance_m: 0.4   # a sub-goal point is reached within this, metres
-max_subgoal_steps: 80      # a sub-goal not reached in this many steps counts as failed
-stop_distance_m: 0.8       # STOP when the target's nearest observed point is this close, metres
-target_confirmations: 1    # frames the target must be seen in before the agent believes it
-target_min_score: 0.0      # target detections below this score are ignored
-graph: {}                  # TopoGraph keyword arguments (merge radii, governed cliques, ...)
+switch_margin: 0.1          # a new node must beat the current sub-goal's score by this to replace it
+graph: {}                   # TopoGraph keyword arguments (merge radii, governed cliques, ...)
+grid:                       # the agent's own occupancy grid (watchdog + fallback when the graph is empty)
+  resolution_m: 0.05        # grid cell, metres
+  stride: 2                 # depth pixels used, every stride-th
+initial_turns: 12           # turns in place at the start (12 x 30 deg = a full look around)
+replan_steps: 4             # re-run the reasoner every this many steps
+goal_tolerance_m: 0.3       # a sub-goal point is reached within this, metres
+blacklist_radius_m: 0.5     # sub-goals near a failed one are skipped, metres
+min_score: 0.5              # target detections below this score are ignored
+min_detections: 1           # frames a target must be seen in before going for it
+stop_distance_m: 0.8        # STOP within this floor distance of the target's nearest point, metres
+give_up_distance_m: 0.95    # STOP here when the controller cannot get closer, metres
+max_target_failures: 2      # a target the controller failed to reach this often is dropped
