@@ -75,6 +75,7 @@ class SeenObject:
     score: float = 1.0
     last_step: int = 0
     failures: int = 0
+    retry_step: int = 0
 
 
 def _build(registry: Any, cfg: dict[str, Any] | None, kind: str, **defaults: Any) -> Any:
@@ -105,7 +106,9 @@ class FrontierAgent(Agent):
         min_detections: frames a target must be seen in before the robot goes for it.
         stop_distance_m: STOP within this floor distance of the target's nearest point, metres.
         give_up_distance_m: STOP here if the controller cannot get closer, metres.
-        max_target_failures: a target the controller failed to reach this often is dropped.
+        max_target_failures: a target the robot failed to reach this often is dropped; after each
+            failure it explores for ``retry_after_steps`` × failures steps before trying again.
+        retry_after_steps: see ``max_target_failures``.
         watch_steps: no net motion (≤ 0.2 m) over this many steps — dithering turns or forward
             steps into an unseen obstacle — triggers a recovery: turn to the longest free run
             of the robot's own map and step forward twice; the goal is black-listed.
@@ -134,7 +137,8 @@ class FrontierAgent(Agent):
         min_detections: int = 1,
         stop_distance_m: float = 0.8,
         give_up_distance_m: float = 0.95,
-        max_target_failures: int = 2,
+        max_target_failures: int = 4,
+        retry_after_steps: int = 20,
         watch_steps: int = 10,
         unknown_cost: float = 1.5,
         target_patience_steps: int = 6,
@@ -171,6 +175,7 @@ class FrontierAgent(Agent):
         self.stop_distance_m = float(stop_distance_m)
         self.give_up_distance_m = float(give_up_distance_m)
         self.max_target_failures = int(max_target_failures)
+        self.retry_after_steps = int(retry_after_steps)
         self.watch_steps = max(int(watch_steps), 3)
         if not float(unknown_cost) >= 1.0:
             raise ValueError(f"agent frontier: unknown_cost must be >= 1, got {unknown_cost!r}")
@@ -200,7 +205,7 @@ class FrontierAgent(Agent):
         else:  # continuous mode: keep the map and the objects; a new planner context only
             self.planner.context = context
         for o in self.objects:
-            o.failures = 0
+            o.failures, o.retry_step = 0, 0
         self.radius_m = float(context.agent_radius_m)
         self.turn_dir = int(Action.TURN_LEFT)
         self.turns_left = self.initial_turns
@@ -247,9 +252,14 @@ class FrontierAgent(Agent):
             now.append(match)
         return now
 
+    def _target_failed(self, o: SeenObject) -> None:
+        o.failures += 1
+        o.retry_step = self.steps + self.retry_after_steps * o.failures
+
     def _targets(self) -> list[SeenObject]:
         return [o for o in self.objects if o.category == self.target and o.score >= self.min_score
-                and o.count >= self.min_detections and o.failures < self.max_target_failures]
+                and o.count >= self.min_detections and o.failures < self.max_target_failures
+                and self.steps >= o.retry_step]
 
     # -- frontier choice --------------------------------------------------------------------------
     def _distances(self, pose: Pose2D) -> np.ndarray:
@@ -380,7 +390,7 @@ class FrontierAgent(Agent):
         if self.goal is not None and self.goal_kind == "frontier":
             self.blacklist.append(self.goal.copy())
         if self.goal_kind == "target" and self.goal_object is not None:
-            self.goal_object.failures += 1
+            self._target_failed(self.goal_object)
         self.goal_kind, self.goal, self.goal_object = "none", None, None
         self._since_choice = self.replan_steps
         g = self.planner.grid
@@ -432,7 +442,7 @@ class FrontierAgent(Agent):
             if st == ControlStatus.REACHED or (st == ControlStatus.FAILED and d <= self.give_up_distance_m):
                 return int(Action.STOP)
             if st == ControlStatus.FAILED:
-                tgt.failures += 1
+                self._target_failed(tgt)
                 self.goal_kind, self.goal_object, self.goal = "none", None, None
                 return self._explore(obs, pose)
             return int(a)

@@ -32,6 +32,9 @@ from typing import Any
 
 import numpy as np
 
+import revolt.planners  # noqa: F401  (registers the built-in components this agent builds)
+import revolt.priors  # noqa: F401
+import revolt.reasoners  # noqa: F401
 from revolt.agents.frontier import FrontierAgent
 from revolt.core import ControlStatus
 from revolt.reasoners.graph import NodeType, TopoGraph
@@ -173,11 +176,26 @@ class ReVoLTAgent(FrontierAgent):
         return -self.goal_score
 
     def debug_state(self) -> dict[str, Any]:
+        """The topological graph in the overlay format of ``docs/evaluation.md`` (episode frame):
+        nodes by type (grey ghosts left out: they are edges), tree edges, the chosen sub-goal."""
         out = super().debug_state()
-        if self.graph is not None:
-            g = self.graph.debug_state()
-            if getattr(self, "goal", None) is not None:
-                g["subgoal"] = [float(self.goal[0]), float(self.goal[1])]
-            out["graph"] = g
-            out["goal_node"] = self.goal_node
+        if self.graph is None:
+            return out
+        kinds = {NodeType.VERTEX: "vertex", NodeType.CLIQUE: "clique", NodeType.OBJECT: "object",
+                 NodeType.BLACK_GHOST: "ghost"}
+        nodes: list[dict[str, Any]] = []
+        row: dict[int, int] = {}
+        for nd in self.graph:
+            if nd.type in kinds:
+                row[nd.id] = len(nodes)
+                item: dict[str, Any] = {"xy": [float(nd.position[0]), float(nd.position[1])], "type": kinds[nd.type]}
+                if nd.type is NodeType.OBJECT:
+                    item["label"] = nd.category
+                nodes.append(item)
+        edges = [[row[nd.parent], row[nd.id]] for nd in self.graph if nd.id in row and nd.parent in row]
+        graph: dict[str, Any] = {"nodes": nodes, "edges": edges}
+        if getattr(self, "goal", None) is not None:
+            graph["subgoal"] = [float(self.goal[0]), float(self.goal[1])]
+        out["graph"] = graph
+        out["goal_node"] = self.goal_node
         return out

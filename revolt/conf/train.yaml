@@ -60,14 +60,17 @@ trainer:
   epochs:                   # at most this many epochs per net (early stopping on val loss)
     object: 30
     region: 30
-    rollout: 60
+    rollout: 80
   lr:                       # Adam learning rate per net
     object: 0.02
     region: 0.01
     rollout: 0.005
   batch_houses: 64          # houses per batch
   weight_decay: 0.0         # Adam weight decay
-  patience: 5               # epochs without val-loss gain before stopping a net
+  patience:                 # epochs without val-loss gain before stopping a net
+    object: 5
+    region: 5
+    rollout: 10
   threads: 1                # torch CPU threads (1 is fastest for these small nets on a shared machine)
   progress: true            # tqdm progress bars
   max_minutes: null         # stop every net's training after this wall time (null = no limit)

@@ -77,11 +77,11 @@ DEFAULTS: dict[str, Any] = {
         "rollout": {"hidden": 64, "n_max": None, "pooled": False, "partial_views": 3},
     },
     "trainer": {
-        "epochs": {"object": 30, "region": 30, "rollout": 60},
+        "epochs": {"object": 30, "region": 30, "rollout": 80},
         "batch_houses": 64,
         "lr": {"object": 0.02, "region": 0.01, "rollout": 0.005},
         "weight_decay": 0.0,
-        "patience": 5,
+        "patience": {"object": 5, "region": 5, "rollout": 10},
         "threads": 1,
         "progress": True,
         "max_minutes": None,
@@ -328,7 +328,7 @@ def train_object(ds: dict[str, SceneGraphDataset], feats: torch.Tensor, cfg: dic
     opt = torch.optim.Adam(net.parameters(), lr=float(_per_net(t["lr"], "object")), weight_decay=float(t["weight_decay"]))
     rng = np.random.default_rng(int(cfg["seed"]))
     gen = torch.Generator().manual_seed(int(cfg["seed"]))
-    stop = EarlyStop(int(t["patience"]))
+    stop = EarlyStop(int(_per_net(t["patience"], "object")))
     epochs = int(_per_net(t["epochs"], "object"))
     train_g, val_g = ds["train"].graphs, ds["val"].graphs
     bs = int(t["batch_houses"])
@@ -412,7 +412,7 @@ def train_region(ds: dict[str, SceneGraphDataset], z_c: torch.Tensor, cfg: dict[
     opt = torch.optim.Adam(net.parameters(), lr=float(_per_net(t["lr"], "region")), weight_decay=float(t["weight_decay"]))
     rng = np.random.default_rng(int(cfg["seed"]) + 1)
     gen = torch.Generator().manual_seed(int(cfg["seed"]) + 1)
-    stop = EarlyStop(int(t["patience"]))
+    stop = EarlyStop(int(_per_net(t["patience"], "region")))
     epochs = int(_per_net(t["epochs"], "region"))
     train_g, val_g = ds["train"].graphs, ds["val"].graphs
     bs = int(t["batch_houses"])
@@ -515,7 +515,7 @@ def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding,
     rng = np.random.default_rng(int(cfg["seed"]) + 2)
     gen = torch.Generator().manual_seed(int(cfg["seed"]) + 2)
     keep_min = float(cfg["model"]["region"]["keep_min"])
-    stop = EarlyStop(int(t["patience"]))
+    stop = EarlyStop(int(_per_net(t["patience"], "rollout")))
     epochs = int(_per_net(t["epochs"], "rollout"))
     train_g = [g for g in ds["train"].graphs if g.num_regions >= 2]
     val_g = [g for g in ds["val"].graphs if g.num_regions >= 2]
@@ -621,8 +621,18 @@ def evaluate_all(test: SceneGraphDataset, ckpt: dict[str, Any], nets: dict[str, 
 
 # -- entry point ---------------------------------------------------------------------------
 def run_from_config(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
-    """Train (``mode=train``) or evaluate (``mode=eval``) the priors; returns metrics.json's dict."""
-    c = _merge(cfg)
+    """Train (``mode=train``) or evaluate (``mode=eval``) the priors; returns metrics.json's dict.
+
+    ``trainer.threads`` applies for the run; the previous torch thread count is restored.
+    """
+    threads_before = torch.get_num_threads()
+    try:
+        return _run(_merge(cfg))
+    finally:
+        torch.set_num_threads(threads_before)
+
+
+def _run(c: dict[str, Any]) -> dict[str, Any]:
     mode = str(c["mode"])
     if mode not in ("train", "eval"):
         raise ValueError(f"mode must be 'train' or 'eval', got {mode!r}")

@@ -21,6 +21,15 @@ from revolt.scenes.generator import generate_house
 from revolt.scenes.grammar import load_grammar
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _one_thread():
+    """Tiny nets: one torch thread (restored afterwards) keeps these fast on a busy machine."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
 def test_weighted_mean_aggregator_by_hand():
     conv = WeightedSAGEConv(2, 2)
     with torch.no_grad():

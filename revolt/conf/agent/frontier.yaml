@@ -19,4 +19,5 @@ min_score: 0.5              # target detections below this score are ignored
 min_detections: 1           # frames a target must be seen in before going for it
 stop_distance_m: 0.8        # STOP within this floor distance of the target's nearest point, metres
 give_up_distance_m: 0.95    # STOP here when the controller cannot get closer, metres
-max_target_failures: 2      # a target the controller failed to reach this often is dropped
+max_target_failures: 4      # a target the robot failed to reach this often is dropped
+retry_after_steps: 20       # after a failure, explore failures x this many steps before trying it again
