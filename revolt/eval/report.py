@@ -15,7 +15,8 @@ Confidence intervals (95 %, ``z = 1.96``):
 
   (well behaved at SR = 0 or 1, unlike the normal approximation).
 * **SPL, SoftSPL, DTS** — Student-t interval of the mean,
-  :math:`\\bar x \\pm t_{0.975,\\,n-1}\\, s/\\sqrt n` (``s`` with ``n - 1`` degrees of freedom).
+  :math:`\\bar x \\pm t_{0.975,\\,n-1}\\, s/\\sqrt n` (``s`` with ``n - 1`` degrees of freedom),
+  clipped to the metric's range (``[0, 1]`` for SPL/SoftSPL, ``≥ 0`` for distances).
 * ``ci="bootstrap"`` instead uses the percentile bootstrap (10 000 resamples, fixed seed 0,
   so reruns print the same numbers) for every metric.
 """
@@ -131,9 +132,12 @@ def summarize(records: Iterable[dict[str, Any]], ci: str = "t") -> dict[str, Any
     for key in ("spl", "softspl", "dts", "dts_boundary_1m"):
         if key in ("spl", "softspl"):
             vals = [float(r.get(key) or 0.0) for r in recs]
+            lo_b, hi_b = 0.0, 1.0
         else:
             vals = [float(r[key]) for r in recs if _finite(r.get(key))]
-        out[f"{key}_ci"] = list(t_interval(vals) if ci == "t" else bootstrap_interval(vals))
+            lo_b, hi_b = 0.0, math.inf
+        lo, hi = t_interval(vals) if ci == "t" else bootstrap_interval(vals)
+        out[f"{key}_ci"] = [min(max(lo, lo_b), hi_b), min(max(hi, lo_b), hi_b)]  # NaN stays NaN
     out["failed_with_error"] = sum(1 for r in recs if r.get("error"))
     out["dts_unreachable"] = sum(1 for r in recs if not r.get("error") and not _finite(r.get("dts")))
     steps = [r["steps"] for r in recs if _finite(r.get("steps"))]

@@ -754,9 +754,7 @@ def run_from_config(cfg: DictConfig | dict[str, Any], run_dir: str | Path | None
     out = _run_dir(cfg, run_dir)
     cdict = _resolve_cfg(cfg, out)
     _check_types(cdict)
-    ev = cdict.setdefault("eval", {})
-    mode = str(ev.get("mode", "independent"))
-    workers = int(ev.get("workers", 1) or 1)
+    cdict.setdefault("eval", {})
     # Build once before anything slow: a bad component config fails now, with its own message.
     sim, agent = build_components(cdict)
     try:

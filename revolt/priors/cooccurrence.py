@@ -126,12 +126,16 @@ class CooccurrencePrior(Prior):
     Args:
         checkpoint: priors checkpoint holding the counts (None = the shipped one).
         alpha: Laplace smoothing :math:`\\alpha`.
+        categories: categories the run needs; a checkpoint that lacks one is refused.
     """
 
-    def __init__(self, checkpoint: str | None = None, alpha: float = 1.0, **unused: Any) -> None:
+    def __init__(self, checkpoint: str | None = None, alpha: float = 1.0, categories: Sequence[str] | None = None,
+                 **unused: Any) -> None:
         from revolt.priors.checkpoint import CheckpointError, load_checkpoint
 
-        ckpt = load_checkpoint(checkpoint)
+        if not alpha > 0:
+            raise ValueError(f"prior.alpha must be > 0, got {alpha!r}")
+        ckpt = load_checkpoint(checkpoint, categories=categories, subset=True)
         if not ckpt.get("counts"):
             raise CheckpointError(f"{ckpt['path']}: no 'counts' (cooccurrence statistics) in this checkpoint")
         self.checkpoint_path = ckpt["path"]
@@ -143,8 +147,10 @@ class CooccurrencePrior(Prior):
         self._memo: dict[Any, Any] = {}
 
     def _t(self, target: str) -> int:
-        self.check_target(target)
-        return self._cat[target]
+        t = self._cat.get(target)
+        if t is None:
+            self.check_target(target)  # raises KeyError with the vocabulary
+        return t  # type: ignore[return-value]
 
     def _idx(self, categories: Sequence[str]) -> tuple[int, ...]:
         return tuple(sorted({self._cat[c] for c in categories if c in self._cat}))

@@ -151,8 +151,10 @@ class RevoltPrior(Prior):
 
     # -- helpers ---------------------------------------------------------------------
     def _t(self, target: str) -> int:
-        self.check_target(target)
-        return self._cat[target]
+        t = self._cat.get(target)
+        if t is None:
+            self.check_target(target)  # raises KeyError with the vocabulary
+        return t  # type: ignore[return-value]
 
     def _key(self, categories: Sequence[str]) -> tuple[int, ...]:
         return tuple(sorted(self._cat[c] for c in categories if c in self._cat))
