@@ -55,6 +55,8 @@ class ReVoLTAgent(FrontierAgent):
         graph: keyword arguments of :class:`~revolt.reasoners.graph.TopoGraph`.
         switch_margin: a newly selected node replaces the current sub-goal only if its
             reasoner score is higher by this much (no "fluctuating thoughts").
+        subgoal_types: node types the reasoner may pick as sub-goals (overrides the reasoner's
+            ``candidate_types``); ``None`` keeps the reasoner's own.
         grid, initial_turns, replan_steps, goal_tolerance_m, stop_distance_m, ...: as
             :class:`~revolt.agents.frontier.FrontierAgent` (the shared navigation machinery).
     """
@@ -69,6 +71,7 @@ class ReVoLTAgent(FrontierAgent):
         seed: int = 0,
         graph: dict[str, Any] | None = None,
         switch_margin: float = 0.1,
+        subgoal_types: list[str] | None = None,
         **kwargs: Any,
     ) -> None:
         # the base class keeps its own occupancy grid (``grid`` keys) for the watchdog and the
@@ -79,6 +82,10 @@ class ReVoLTAgent(FrontierAgent):
         if not reasoner:
             raise ValueError("agent revolt: the config group 'reasoner' must be set (e.g. reasoner=uct)")
         self.local_planner = PLANNERS.build(planner)
+        reasoner = dict(reasoner)
+        if subgoal_types is not None and reasoner.get("type") in REASONERS and hasattr(
+                REASONERS.get(reasoner["type"]), "candidates"):
+            reasoner["candidate_types"] = list(subgoal_types)
         self.reasoner = REASONERS.build(reasoner, seed=int(seed))
         self.prior = PRIORS.build(prior) if prior else None
         self.graph_kwargs = dict(graph or {})

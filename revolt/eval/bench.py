@@ -2,10 +2,11 @@
 
 Parameters (``cfg.eval`` of the bench config, e.g. ``+eval.episodes=16``; all optional)::
 
-    eval: {episodes: 8, workers: [1, 2], agent: frontier, width: 160, height: 120,
-                 houses: 4, episodes_per_house: 2, split: bench_eval, start_method: spawn}
+    eval: {episodes: 16, workers: [1, 2], agent: frontier, width: 160, height: 120,
+           houses: null, episodes_per_house: 2, split: bench_eval, start_method: spawn}
 
-The episodes come from a split generated once under ``paths.data_dir`` (not timed). Each
+The episodes come from a split generated once under ``paths.data_dir`` (not timed; ``houses``
+defaults to enough houses for ``episodes``). Each
 measurement is a full :func:`revolt.eval.runner.run_from_config` into a fresh temporary run
 dir: worker start-up (``spawn``: every worker imports the component kinds) is counted, since
 a user pays it too; ``episode_s_mean`` is the mean per-episode wall time inside the workers.
@@ -41,15 +42,17 @@ def bench_eval(cfg: DictConfig) -> dict[str, Any]:
     """Episodes per minute of ``agent`` (default ``frontier``) at 160×120 for each worker count."""
     p = cfg.get("eval", {}) or {}
     p = OmegaConf.to_container(p, resolve=True) if OmegaConf.is_config(p) else dict(p)
-    n = int(p.get("episodes", 8))
+    n = int(p.get("episodes", 16))
     workers = [int(w) for w in p.get("workers", [1, 2])]
     agent = str(p.get("agent", "frontier"))
     width, height = int(p.get("width", 160)), int(p.get("height", 120))
+    eph = int(p.get("episodes_per_house", 2))
+    houses = int(p.get("houses") or -(-n // eph))  # enough houses for n episodes
     data_dir = str(cfg.paths.data_dir) if "paths" in cfg else tempfile.mkdtemp(prefix="revolt-bench-data-")
     base = [
         f"agent={agent}", f"simulator.width={width}", f"simulator.height={height}",
         f"paths.data_dir={data_dir}", f"split={p.get('split', 'bench_eval')}", "dataset.new_split=true",
-        f"dataset.houses={int(p.get('houses', 4))}", f"dataset.episodes_per_house={int(p.get('episodes_per_house', 2))}",
+        f"dataset.houses={houses}", f"dataset.episodes_per_house={eph}",
         f"episodes={n}", "eval.progress=false", f"eval.start_method={p.get('start_method', 'spawn')}",
     ]
     from revolt.eval.report import read_episodes
@@ -82,7 +85,7 @@ def bench_eval(cfg: DictConfig) -> dict[str, Any]:
         steps = sum(int(r.get("steps") or 0) for r in recs)
         ep_s = [float(r["wall_time_s"]) for r in recs if r.get("wall_time_s") is not None]
         out["runs"][f"workers_{k}"] = {
-            "workers": k, "cores": cores, "wall_s": round(wall, 2),
+            "workers": k, "cores": cores, "episodes": len(recs), "wall_s": round(wall, 2),
             "episodes_per_minute": round(60.0 * len(recs) / wall, 2) if wall > 0 else None,
             "episode_s_mean": round(sum(ep_s) / len(ep_s), 3) if ep_s else None,
             "steps_per_s_per_worker": round(steps / sum(ep_s), 1) if ep_s and sum(ep_s) > 0 else None,

@@ -4,6 +4,9 @@
 #   revolt-eval agent=revolt reasoner=uct planner=voronoi prior=revolt
 type: revolt
 switch_margin: 0.1          # a new node must beat the current sub-goal's score by this to replace it
+subgoal_types: [clique, black_ghost]  # node types picked as sub-goals (overrides reasoner.candidate_types;
+                            # null = the reasoner's): vertices stay in the tree as structure, going to
+                            # them measured worse (docs/results.md)
 graph: {}                   # TopoGraph keyword arguments (merge radii, governed cliques, ...)
 grid:                       # the agent's own occupancy grid (watchdog + fallback when the graph is empty)
   resolution_m: 0.05        # grid cell, metres

@@ -3,7 +3,7 @@
 type: greedy
 omega_tolerance: 0.05     # ω within this of the best count as ties; the nearest of them wins
 distance: euclidean       # euclidean | graph (shortest path over grey-ghost edges)
-candidate_types: [clique, black_ghost]  # sub-goal node types (vertices stay in the tree as structure; going to them measured worse)
+candidate_types: [vertex, clique, black_ghost]  # node types that can be vertex/clique-level sub-goals
 reached_radius_m: 0.5     # candidates this close to the agent are already reached (skipped), metres
 max_failures: 2           # nodes the agent failed to reach this often are skipped
 switch_margin: 0.0        # keep the previous pick unless the new best beats its ω by this (0: paper)

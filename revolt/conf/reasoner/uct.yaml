@@ -11,7 +11,7 @@ unvisited_bonus: 100.0    # bonus factor of a node never reached (n_i = 0): such
 max_arrivals: 2           # threshold mode only: a node reached this often is no longer selected
 include_self: false       # false: mean over descendants (paper; a leaf uses its own ω); true: node + descendants
 empty_value: null         # ω of a clique/vertex without objects; null = no evidence (left out of the means)
-candidate_types: [clique, black_ghost]  # sub-goal node types (vertices stay in the tree as structure; going to them measured worse)
+candidate_types: [vertex, clique, black_ghost]  # node types that can be vertex/clique-level sub-goals
 reached_radius_m: 0.5     # candidates this close to the agent are already reached (skipped), metres
 max_failures: 2           # nodes the agent failed to reach this often are skipped
 switch_margin: 0.0        # keep the previous pick unless the new best beats its V by this (0: paper)
