@@ -67,6 +67,10 @@ def test_ablation_variant_composes_and_builds(variant: str, compose):
                 "full": ("revolt", "uct")}[variant]
     choices = cfg.hydra.runtime.choices
     assert (choices["prior"], choices["reasoner"]) == expected
+    # the variant also wins over an experiment's own component choices
+    cfg = compose("eval", ["experiment=revolt_i", f"ablation={variant}"], return_hydra_config=True)
+    choices = cfg.hydra.runtime.choices
+    assert (choices["prior"], choices["reasoner"]) == expected
 
 
 @pytest.mark.parametrize("sweep", options("sweep"))

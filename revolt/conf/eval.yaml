@@ -14,8 +14,8 @@ defaults:
   - planner: voronoi        # local graph: voronoi | grid
   - controller: astar       # point goal -> action: astar | oracle
   - agent: revolt           # the policy: revolt | frontier | random | oracle
-  - ablation: null          # opt-in ablation variant: full | no_priors | no_bonus | no_distance | cooccurrence
   - experiment: null        # opt-in presets: experiment=revolt_i (see conf/experiment/)
+  - ablation: null          # opt-in ablation variant (after experiment: it wins): full | no_priors | no_bonus | no_distance | cooccurrence
   - sweep: null             # opt-in multirun sweeps: -m sweep=seeds (see conf/sweep/)
 
 task_name: eval

@@ -20,6 +20,7 @@ See ``docs/evaluation.md``.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -31,7 +32,7 @@ import random
 import sys
 import time
 import traceback
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -84,6 +85,31 @@ def parse_shard(value: Any) -> tuple[int, int] | None:
     if n < 1 or not 0 <= i < n:
         raise ValueError(f"eval.shard={value!r}: expected 0 <= i < n (shards are numbered from 0), e.g. eval.shard=0/{max(n, 1)}")
     return i, n
+
+
+@contextlib.contextmanager
+def single_threaded() -> Iterator[None]:
+    """OpenCV and torch on one thread while episodes run (restored after).
+
+    Per-episode results must not depend on the machine or on ``eval.workers``: OpenCV's precise
+    distance transform (clearance maps of the planners) differs in the last float bit with its
+    thread count, and torch's reductions may too; a clearance a hair over or under the agent
+    radius changes a path, and the episode. One thread each makes every process compute the same.
+    """
+    import cv2
+
+    old_cv = cv2.getNumThreads()
+    torch = sys.modules.get("torch")
+    old_torch = torch.get_num_threads() if torch is not None else None
+    cv2.setNumThreads(1)
+    if torch is not None:
+        torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        cv2.setNumThreads(old_cv)
+        if torch is not None and old_torch is not None:
+            torch.set_num_threads(old_torch)
 
 
 def _seed_everything(seed: int) -> None:
@@ -582,8 +608,11 @@ def _worker_main(cfg: dict[str, Any], run_dir: str, tasks: Any, results: Any, wi
         os.environ.setdefault(var, str(threads))
     try:
         sim, agent = build_components(cfg)
+        import cv2
+
+        cv2.setNumThreads(1)  # see single_threaded()
         if "torch" in sys.modules:
-            sys.modules["torch"].set_num_threads(threads)
+            sys.modules["torch"].set_num_threads(1)
         state = {"runner": EpisodeRunner(sim, agent, int(cfg.get("seed", 0) or 0),
                                          str(cfg["eval"].get("mode", "independent")), EpisodeOptions())}
     except BaseException as e:  # noqa: BLE001 - reported to the parent, which stops the run
@@ -798,8 +827,9 @@ def _run(cfg: Any, cdict: dict[str, Any], out: Path, sim: Any, agent: Any) -> di
         try:
             if workers == 1 or len(units) <= 1:
                 state = {"runner": EpisodeRunner(sim, agent, int(cdict.get("seed", 0) or 0), mode, EpisodeOptions())}
-                for u in units:
-                    _run_unit(state, cdict, out, u, emit)
+                with single_threaded():
+                    for u in units:
+                        _run_unit(state, cdict, out, u, emit)
             else:
                 _run_pool(cdict, out, units, emit, min(workers, len(units)), str(ev.get("start_method", "spawn")))
         finally:
@@ -829,7 +859,7 @@ def _run_pool(cfg: dict[str, Any], run_dir: Path, units: list[Unit], emit: Calla
     """
     ctx = mp.get_context(start_method)
     results = ctx.Queue()
-    threads = max(1, (os.cpu_count() or 1) // workers)
+    threads = 1  # one thread per worker (see single_threaded()); parallelism comes from the workers
     procs: dict[int, Any] = {}
     inbox: dict[int, Any] = {}
     holding: dict[int, int | None] = {}

@@ -62,7 +62,8 @@ def test_summarize_matches_hand_means():
     assert s["spl"] == pytest.approx(2.1 / 6)
     assert s["dts"] == pytest.approx((0.05 + 3.0 + 0.0 + 2.0 + 0.08) / 5)
     assert s["sr_ci"] == pytest.approx(list(wilson_interval(3, 6)))
-    assert s["spl_ci"] == pytest.approx(list(t_interval([0.9, 0, 0.5, 0, 0, 0.7])))
+    lo, hi = t_interval([0.9, 0, 0.5, 0, 0, 0.7])
+    assert lo < 0 and s["spl_ci"] == pytest.approx([0.0, hi])  # clipped to SPL's range
 
 
 def _write_run(d: Path, records: list[dict], **meta) -> Path:

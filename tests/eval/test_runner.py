@@ -90,6 +90,10 @@ def test_workers_do_not_change_per_episode_results(run):
     _, one, _ = run(["agent=random", "eval.workers=1"], "w1")
     _, two, _ = run(["agent=random", "eval.workers=2", "eval.start_method=fork"], "w2")
     assert len(one) == 4 and _strip(one) == _strip(two)
+    # an agent that maps and plans (OpenCV, floats): the same to the last digit
+    _, one, _ = run(["agent=frontier", "episodes=2", "eval.workers=1"], "fw1")
+    _, two, _ = run(["agent=frontier", "episodes=2", "eval.workers=2", "eval.start_method=fork"], "fw2")
+    assert len(one) == 2 and _strip(one) == _strip(two)
 
 
 def test_resume_keeps_finished_episodes_and_runs_the_rest_once(run, monkeypatch, tmp_path):
