@@ -94,7 +94,7 @@ class OracleAgent(Agent):
             self._nav_list = np.asarray(self.grid.navigable).tolist()
         self.plan = []
         self.replans = 0
-        self._stuck = 0
+        self._fallback = 0
 
     def debug_state(self) -> dict[str, Any]:
         return {"plan_actions": len(self.plan), "replans": self.replans}
@@ -110,9 +110,13 @@ class OracleAgent(Agent):
             if not self._matches(pose, expected):
                 self.plan = []
         if not self.plan:
+            if self._fallback > 0:  # the last search found nothing: follow way-points a while
+                self._fallback -= 1
+                return self._follow_waypoints(pose)
             self.plan = self._lattice_plan(pose)
             self.replans += 1
             if not self.plan:
+                self._fallback = 10
                 return self._follow_waypoints(pose)
         action, _ = self.plan.pop(0)
         return action
@@ -157,11 +161,11 @@ class OracleAgent(Agent):
         return bx, by
 
     def _lattice_plan(self, pose: Pose2D) -> list[tuple[int, tuple[float, float, float]]]:
-        """A* over lattice poses (module docstring); ``[(action, pose before it)]`` ending with STOP."""
+        """A* over lattice poses (module docstring): ``[(action, pose before it)]`` up to a goal
+        pose (where :meth:`act` then calls STOP); empty when the search finds none."""
         # D <= goal_d guarantees success; goal_d < D <= near_d asks the simulator (exact test)
         goal_d = self.success_m - 0.5 * math.sqrt(2.0) * self.grid.resolution_m - 1e-6
         near_d = self.success_m + 2.0 * self.grid.resolution_m
-        res = self.grid.resolution_m
         w, eps = self.heuristic_weight, self.turn_cost_m
         k_n = self.n_headings
         yaw0 = pose.yaw
