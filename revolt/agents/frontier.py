@@ -424,7 +424,11 @@ class FrontierAgent(Agent):
             tgt = min(targets, key=lambda o: float(np.linalg.norm(o.nearest - pose.xy)))
             d = float(np.linalg.norm(tgt.nearest - pose.xy))
             in_view = any(o is tgt for o in seen)
-            if d <= self.stop_distance_m and (in_view or d <= self.stop_distance_m - 0.15):
+            # out of view only because it is too close to see: seen in the last few steps of
+            # *this* episode (a target remembered from an earlier episode of the house may lie
+            # behind a wall: only a fresh sighting counts)
+            fresh = self._steps_total - tgt.last_step <= 10 and self._steps_total - tgt.last_step < self.steps
+            if d <= self.stop_distance_m and (in_view or (fresh and d <= self.stop_distance_m - 0.15)):
                 return int(Action.STOP)
             self.turns_left = 0
             if self.goal_kind != "target" or self.goal_object is not tgt:
@@ -434,12 +438,17 @@ class FrontierAgent(Agent):
                 self._target_best, self._target_since = d, 0
             else:
                 self._target_since += 1
-            if d <= self.give_up_distance_m and self._target_since >= self.target_patience_steps:
+            this_episode = self._steps_total - tgt.last_step < self.steps  # seen since this reset
+            if this_episode and d <= self.give_up_distance_m and self._target_since >= self.target_patience_steps:
                 return int(Action.STOP)  # as close as it gets (the object stands on or behind furniture)
             self.goal = tgt.nearest.copy()
             a = self.controller.act(obs, pose, self.goal, self.stop_distance_m)
             st = self.controller.status
-            if st == ControlStatus.REACHED or (st == ControlStatus.FAILED and d <= self.give_up_distance_m):
+            if st == ControlStatus.REACHED and not (in_view or this_episode):
+                tgt.failures += 1  # reached a remembered point without seeing the object: not it
+                self.goal_kind, self.goal_object, self.goal = "none", None, None
+                return self._explore(obs, pose)
+            if st == ControlStatus.REACHED or (st == ControlStatus.FAILED and this_episode and d <= self.give_up_distance_m):
                 return int(Action.STOP)
             if st == ControlStatus.FAILED:
                 self._target_failed(tgt)
