@@ -9,21 +9,12 @@ import pytest
 from revolt.agents.frontier import FrontierAgent
 from revolt.eval.runner import EpisodeOptions, EpisodeRunner
 from revolt.planners.grid import OccupancyGrid
-from revolt.scenes.dataset import toy_house
-from revolt.scenes.episodes import Episode, goals_for_house
 from revolt.simulators.prochouse import ProcHouseSimulator
+from revolt.testing.scenes import toy_episode
 from revolt.types import AgentContext, CameraIntrinsics, CameraModel, Pose2D
 
 DET = {"type": "semantic"}
 CTRL = {"type": "astar"}
-
-
-def toy_episode(sim: ProcHouseSimulator, rooms: int, target: str, start_xy, start_yaw: float, eid: str) -> Episode:
-    house = toy_house(rooms, house_id=f"toy{rooms}")
-    key = sim.add_house(house, f"toy{rooms}")
-    _, grid, _ = sim.load_scene(key)
-    goals = goals_for_house(house, grid, [target])[target]
-    return Episode(eid, key, np.array([*start_xy, 0.0]), start_yaw, target, goals)
 
 
 @pytest.fixture(scope="module")

@@ -3,15 +3,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from revolt.agents.revolt import ReVoLTAgent
 from revolt.eval.runner import EpisodeOptions, EpisodeRunner
 from revolt.reasoners.graph import NodeType
-from revolt.scenes.dataset import toy_house
-from revolt.scenes.episodes import Episode, goals_for_house
 from revolt.simulators.prochouse import ProcHouseSimulator
+from revolt.testing.scenes import toy_episode as _toy_episode
 
 COMPONENTS = dict(
     detector={"type": "semantic"},
@@ -22,12 +20,8 @@ COMPONENTS = dict(
 )
 
 
-def toy_episode(sim: ProcHouseSimulator, rooms: int, target: str, start_xy, start_yaw: float, eid: str) -> Episode:
-    house = toy_house(rooms, house_id=f"rv_toy{rooms}")
-    key = sim.add_house(house, f"rv_toy{rooms}")
-    _, grid, _ = sim.load_scene(key)
-    goals = goals_for_house(house, grid, [target])[target]
-    return Episode(eid, key, np.array([*start_xy, 0.0]), start_yaw, target, goals)
+def toy_episode(sim, rooms, target, start_xy, start_yaw, eid):
+    return _toy_episode(sim, rooms, target, start_xy, start_yaw, eid, key=f"rv_toy{rooms}")
 
 
 @pytest.fixture(scope="module")
