@@ -298,6 +298,73 @@ def _progress(total: int, desc: str, enabled: bool) -> Any:
     return tqdm(total=total, desc=desc, disable=not enabled, leave=False, dynamic_ncols=True)
 
 
+def _fit(name: str, desc: str, net: torch.nn.Module, opt: torch.optim.Optimizer,
+         train_loss: Callable[[np.ndarray], torch.Tensor], val_loss: Callable[[np.ndarray, Any], torch.Tensor],
+         val_generator: Callable[[], Any], n_train: int, n_val: int, bs: int, rng: np.random.Generator,
+         stop: EarlyStop, epochs: int, logger: LossLog, progress: bool, deadline: float | None = None,
+         clip: float | None = None) -> tuple[int, int]:
+    """The epoch loop shared by the three relation networks (paper §III-A..C).
+
+    Per epoch: Adam steps over shuffled batches of training houses, then the mean loss
+    over the validation batches (in order, with a freshly seeded generator each epoch);
+    training stops early on the validation loss (or at ``deadline``) and the net gets
+    back its best state.
+
+    Args:
+        name: the net's name in the loss log (``object``, ``region``, ``rollout``).
+        desc: the progress bar's label.
+        net: the module trained.
+        opt: its optimizer.
+        train_loss: loss of a batch (indices into the training houses).
+        val_loss: loss of a batch of validation houses, given the epoch's validation generator.
+        val_generator: makes that generator (called once per epoch, before the validation pass).
+        n_train: number of training houses.
+        n_val: number of validation houses.
+        bs: houses per batch.
+        rng: shuffles the training batches.
+        stop: the early stopping state (its best state is loaded into ``net`` at the end).
+        epochs: at most this many epochs.
+        logger: receives the train loss of every step and the val loss of every epoch.
+        progress: show a tqdm bar.
+        deadline: ``time.perf_counter()`` value after which no further epoch starts.
+        clip: max gradient norm, or ``None`` for no clipping.
+
+    Returns:
+        ``(epochs run, optimizer steps)``.
+    """
+    step, ep_run = 0, 0
+    bar = _progress(epochs * math.ceil(n_train / bs), desc, progress)
+    for ep in range(epochs):
+        net.train()
+        for bi in _batches(n_train, bs, rng):
+            loss = train_loss(bi)
+            opt.zero_grad()
+            loss.backward()
+            if clip is not None:
+                torch.nn.utils.clip_grad_norm_(net.parameters(), clip)
+            opt.step()
+            logger.add(name, "train", ep, step, float(loss.detach()))
+            step += 1
+            bar.update(1)
+            bar.set_postfix(loss=f"{float(loss.detach()):.3f}")
+        net.eval()
+        vgen = val_generator()
+        with torch.no_grad():
+            vl = float(np.mean([float(val_loss(bi, vgen)) for bi in _batches(n_val, bs, None)]))
+        logger.add(name, "val", ep, step, vl)
+        ep_run = ep + 1
+        if stop.update(vl, net, ep) or (deadline is not None and time.perf_counter() > deadline):
+            break
+    bar.close()
+    if stop.state is not None:
+        net.load_state_dict(stop.state)
+    return ep_run, step
+
+
+def _torch_val_generator() -> torch.Generator:
+    return torch.Generator().manual_seed(12345)
+
+
 # -- object net -----------------------------------------------------------------------
 def _object_step(net: ObjectEmbedding, feats: torch.Tensor, graphs: Sequence[Any], c_n: int, q: int,
                  loss_on: str, gen: torch.Generator) -> torch.Tensor:
@@ -334,32 +401,11 @@ def train_object(ds: dict[str, SceneGraphDataset], feats: torch.Tensor, cfg: dic
     q, loss_on = int(m["negatives"]), str(m.get("loss_on", "both"))
     if loss_on not in ("node", "category", "both"):
         raise ValueError(f"model.object.loss_on must be node, category or both, got {loss_on!r}")
-    step = 0
-    bar = _progress(epochs * math.ceil(len(train_g) / bs), "object (GraphSAGE)", bool(t["progress"]))
-    ep_run = 0
-    for ep in range(epochs):
-        net.train()
-        for bi in _batches(len(train_g), bs, rng):
-            loss = _object_step(net, feats, [train_g[i] for i in bi], c_n, q, loss_on, gen)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            logger.add("object", "train", ep, step, float(loss.detach()))
-            step += 1
-            bar.update(1)
-            bar.set_postfix(loss=f"{float(loss.detach()):.3f}")
-        net.eval()
-        vgen = torch.Generator().manual_seed(12345)
-        with torch.no_grad():
-            vl = float(np.mean([float(_object_step(net, feats, [val_g[i] for i in bi], c_n, q, loss_on, vgen))
-                                for bi in _batches(len(val_g), bs, None)]))
-        logger.add("object", "val", ep, step, vl)
-        ep_run = ep + 1
-        if stop.update(vl, net, ep) or (deadline is not None and time.perf_counter() > deadline):
-            break
-    bar.close()
-    if stop.state is not None:
-        net.load_state_dict(stop.state)
+    ep_run, step = _fit(
+        "object", "object (GraphSAGE)", net, opt,
+        lambda bi: _object_step(net, feats, [train_g[i] for i in bi], c_n, q, loss_on, gen),
+        lambda bi, vgen: _object_step(net, feats, [val_g[i] for i in bi], c_n, q, loss_on, vgen),
+        _torch_val_generator, len(train_g), len(val_g), bs, rng, stop, epochs, logger, bool(t["progress"]), deadline)
     z_c = object_category_table(net, feats, ds["train"])
     return net, z_c, {"epochs": ep_run, "best_epoch": stop.epoch, "best_val_loss": stop.best, "steps": step}
 
@@ -416,31 +462,11 @@ def train_region(ds: dict[str, SceneGraphDataset], z_c: torch.Tensor, cfg: dict[
     train_g, val_g = ds["train"].graphs, ds["val"].graphs
     bs = int(t["batch_houses"])
     q, keep_min = float(m["negatives"]), float(m["keep_min"])
-    step, ep_run = 0, 0
-    bar = _progress(epochs * math.ceil(len(train_g) / bs), "region (GCN)", bool(t["progress"]))
-    for ep in range(epochs):
-        net.train()
-        for bi in _batches(len(train_g), bs, rng):
-            loss, _, _ = _region_step(net, z_c, [train_g[i] for i in bi], q, keep_min, gen)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            logger.add("region", "train", ep, step, float(loss.detach()))
-            step += 1
-            bar.update(1)
-            bar.set_postfix(loss=f"{float(loss.detach()):.3f}")
-        net.eval()
-        vgen = torch.Generator().manual_seed(12345)
-        with torch.no_grad():
-            vl = float(np.mean([float(_region_step(net, z_c, [val_g[i] for i in bi], q, keep_min, vgen)[0])
-                                for bi in _batches(len(val_g), bs, None)]))
-        logger.add("region", "val", ep, step, vl)
-        ep_run = ep + 1
-        if stop.update(vl, net, ep) or (deadline is not None and time.perf_counter() > deadline):
-            break
-    bar.close()
-    if stop.state is not None:
-        net.load_state_dict(stop.state)
+    ep_run, step = _fit(
+        "region", "region (GCN)", net, opt,
+        lambda bi: _region_step(net, z_c, [train_g[i] for i in bi], q, keep_min, gen)[0],
+        lambda bi, vgen: _region_step(net, z_c, [val_g[i] for i in bi], q, keep_min, vgen)[0],
+        _torch_val_generator, len(train_g), len(val_g), bs, rng, stop, epochs, logger, bool(t["progress"]), deadline)
     r_l = label_table(net, z_c, ds["train"])
     return net, r_l, {"epochs": ep_run, "best_epoch": stop.epoch, "best_val_loss": stop.best, "steps": step}
 
@@ -522,33 +548,16 @@ def train_rollout(ds: dict[str, SceneGraphDataset], region_net: RegionEmbedding,
     views = _embedding_variants(train_g, region_net, z_c, keep_min, int(m.get("partial_views", 3)), gen)
     val_emb = [v[0] for v in _embedding_variants(val_g, region_net, z_c, keep_min, 0, gen)]
     bs = int(t["batch_houses"])
-    step, ep_run = 0, 0
-    bar = _progress(epochs * math.ceil(len(train_g) / bs), "rollout (c-GraphRNN)", bool(t["progress"]))
-    for ep in range(epochs):
-        net.train()
-        for bi in _batches(len(train_g), bs, rng):
-            emb = [views[i][int(rng.integers(len(views[i])))] for i in bi]
-            loss = _rollout_step(net, r_l, [train_g[i] for i in bi], emb, rng)
-            opt.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(net.parameters(), 5.0)
-            opt.step()
-            logger.add("rollout", "train", ep, step, float(loss.detach()))
-            step += 1
-            bar.update(1)
-            bar.set_postfix(loss=f"{float(loss.detach()):.3f}")
-        net.eval()
-        vrng = np.random.default_rng(12345)
-        with torch.no_grad():
-            vl = float(np.mean([float(_rollout_step(net, r_l, [val_g[i] for i in bi], [val_emb[i] for i in bi], vrng))
-                                for bi in _batches(len(val_g), bs, None)]))
-        logger.add("rollout", "val", ep, step, vl)
-        ep_run = ep + 1
-        if stop.update(vl, net, ep) or (deadline is not None and time.perf_counter() > deadline):
-            break
-    bar.close()
-    if stop.state is not None:
-        net.load_state_dict(stop.state)
+
+    def train_loss(bi: np.ndarray) -> torch.Tensor:
+        emb = [views[i][int(rng.integers(len(views[i])))] for i in bi]
+        return _rollout_step(net, r_l, [train_g[i] for i in bi], emb, rng)
+
+    ep_run, step = _fit(
+        "rollout", "rollout (c-GraphRNN)", net, opt, train_loss,
+        lambda bi, vrng: _rollout_step(net, r_l, [val_g[i] for i in bi], [val_emb[i] for i in bi], vrng),
+        lambda: np.random.default_rng(12345), len(train_g), len(val_g), bs, rng, stop, epochs, logger,
+        bool(t["progress"]), deadline, clip=5.0)
     return net, {"epochs": ep_run, "best_epoch": stop.epoch, "best_val_loss": stop.best, "steps": step, "n_max": n_max}
 
 
