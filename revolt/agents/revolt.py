@@ -93,7 +93,6 @@ class ReVoLTAgent(FrontierAgent):
         self.graph: TopoGraph | None = None
         self.goal_node: int | None = None
         self.goal_score = -math.inf
-        self._dets: list[Detection] = []
 
     # ------------------------------------------------------------------ episode
     def reset(self, context: AgentContext, new_house: bool = True) -> None:
