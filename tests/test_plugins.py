@@ -4,13 +4,13 @@ from __future__ import annotations
 import logging
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from revolt.plugins import ENTRY_POINT_GROUP, load_plugins
 from revolt.registries import REASONERS
+from revolt.testing.plugins import pip_install_plugin
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "plugins" / "revolt-example"
@@ -19,16 +19,9 @@ EXAMPLE = REPO / "plugins" / "revolt-example"
 @pytest.fixture(scope="module")
 def example_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """``pip install plugins/revolt-example`` (a real, non-editable install) into a folder."""
-    target = tmp_path_factory.mktemp("example_site")
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--no-cache-dir", "--target", str(target), str(EXAMPLE)],
-        check=True, capture_output=True, text=True,
-        env={**os.environ, "PIP_DISABLE_PIP_VERSION_CHECK": "1"},
-    )
+    target = pip_install_plugin(EXAMPLE, tmp_path_factory.mktemp("example"))
     assert (target / "revolt_example" / "conf" / "reasoner" / "example_random.yaml").is_file()
     assert (target / "hydra_plugins" / "revolt_example" / "searchpath.py").is_file()
-    assert not (target / "hydra_plugins" / "__init__.py").exists()
     return target
 
 

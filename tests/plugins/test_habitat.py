@@ -11,13 +11,14 @@ import ast
 import importlib.util
 import math
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from revolt.testing.plugins import pip_install_plugin
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -47,19 +48,9 @@ CHALLENGE = {  # habitat ObjectNav challenge agent and sensors
 @pytest.fixture(scope="module")
 def habitat_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """``pip install plugins/revolt-habitat`` (a real, non-editable install) into a folder."""
-    target = tmp_path_factory.mktemp("habitat_site")
-    # built from a copy: setuptools writes build/ and *.egg-info/ into the source tree it builds
-    src = tmp_path_factory.mktemp("habitat_src") / "revolt-habitat"
-    shutil.copytree(PLUGIN, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--no-cache-dir", "--target", str(target), str(src)],
-        check=True, capture_output=True, text=True,
-        env={**os.environ, "PIP_DISABLE_PIP_VERSION_CHECK": "1"},
-    )
+    target = pip_install_plugin(PLUGIN, tmp_path_factory.mktemp("habitat"))
     assert (target / "revolt_habitat" / "conf" / "simulator" / "habitat.yaml").is_file()
     assert (target / "hydra_plugins" / "revolt_habitat" / "searchpath.py").is_file()
-    assert not (target / "hydra_plugins" / "__init__.py").exists(), "hydra_plugins/ must stay a namespace package"
     eps = next(target.glob("revolt_habitat-*.dist-info")) / "entry_points.txt"
     assert "[revolt.plugins]" in eps.read_text() and "habitat = revolt_habitat:register" in eps.read_text()
     return target
