@@ -269,16 +269,30 @@ class FrontierAgent(Agent):
         obstacle are impassable (less one cell: obstacles in a map from depth come out about a
         cell too thick)."""
         g = self.planner.grid
-        trav = g.traversable(max(self.radius_m - g.resolution_m, 0.0), unknown_ok=True)
-        cost = np.where(trav, 1.0, np.inf)
-        cost[trav & g.unknown] = self.unknown_cost
         s = g.world_to_cell(pose.xy)
+        out = np.full(g.shape, np.inf)
         if not g.in_grid(s):
-            return np.full(g.shape, np.inf)
-        cost[s[0], s[1]] = 1.0
+            return out
+        # only the bounding box of the mapped cells (and the robot), plus a margin, is searched:
+        # frontiers lie next to mapped cells, and the rest of the grid is unknown
+        unknown = g.unknown
+        rows, cols = np.nonzero(~unknown)
+        m = int(math.ceil(self.search_margin_m / g.resolution_m))
+        r0 = max(min(int(rows.min()) if len(rows) else s[0], s[0]) - m, 0)
+        r1 = min(max(int(rows.max()) if len(rows) else s[0], s[0]) + m + 1, g.shape[0])
+        c0 = max(min(int(cols.min()) if len(cols) else s[1], s[1]) - m, 0)
+        c1 = min(max(int(cols.max()) if len(cols) else s[1], s[1]) + m + 1, g.shape[1])
+        trav = g.traversable(max(self.radius_m - g.resolution_m, 0.0), unknown_ok=True)[r0:r1, c0:c1]
+        cost = np.where(trav, 1.0, np.inf)
+        cost[trav & unknown[r0:r1, c0:c1]] = self.unknown_cost
+        cost[s[0] - r0, s[1] - c0] = 1.0
         mcp = MCP_Geometric(cost, fully_connected=True)
-        cum, _ = mcp.find_costs([tuple(int(v) for v in s)])
-        return cum * g.resolution_m
+        cum, _ = mcp.find_costs([(int(s[0] - r0), int(s[1] - c0))])
+        out[r0:r1, c0:c1] = cum * g.resolution_m
+        return out
+
+    #: path distances are searched over the mapped area's bounding box plus this, metres
+    search_margin_m = 1.5
 
     def _blacklisted(self, xy: np.ndarray) -> bool:
         return any(np.linalg.norm(xy - b) < self.blacklist_radius_m for b in self.blacklist)

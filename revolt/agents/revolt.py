@@ -37,6 +37,7 @@ import revolt.priors  # noqa: F401
 import revolt.reasoners  # noqa: F401
 from revolt.agents.frontier import FrontierAgent
 from revolt.core import ControlStatus
+from revolt.planners.graph_types import Ghost
 from revolt.reasoners.graph import NodeType, TopoGraph
 from revolt.registries import AGENTS, PLANNERS, PRIORS, REASONERS
 from revolt.types import AgentContext, Detection, Observations, Pose2D
@@ -57,6 +58,18 @@ class ReVoLTAgent(FrontierAgent):
             reasoner score is higher by this much (no "fluctuating thoughts").
         subgoal_types: node types the reasoner may pick as sub-goals (overrides the reasoner's
             ``candidate_types``); ``None`` keeps the reasoner's own.
+        distance: the reasoner's distance mode (overrides its ``distance``; ``None`` keeps
+            it): ``geodesic`` (default) gives it path lengths on this agent's occupancy grid,
+            around walls and furniture, instead of straight lines through them.
+        ghosts: where the topological graph's black ghosts (unexplored directions) come
+            from: ``frontier`` (default): one per frontier cluster of this agent's occupancy
+            grid (free cells next to unknown ones), at its nearest reachable cell, hung on the
+            nearest local-graph vertex; ``planner``: the local graph's own ghosts (Voronoi
+            edges leaving the observed window).
+        ghost_cost: ``path`` (default): a black ghost's distance is the path length;
+            ``frontier`` (with ``ghosts=frontier`` and ``distance=geodesic``): its frontier's
+            cost as in the frontier baseline, path length
+            ``- size_weight · min(length, size_cap_m) + turn_weight_m · |Δθ|/π``.
         grid, initial_turns, replan_steps, goal_tolerance_m, stop_distance_m, ...: as
             :class:`~revolt.agents.frontier.FrontierAgent` (the shared navigation machinery).
     """
@@ -72,6 +85,9 @@ class ReVoLTAgent(FrontierAgent):
         graph: dict[str, Any] | None = None,
         switch_margin: float = 0.1,
         subgoal_types: list[str] | None = None,
+        distance: str | None = "geodesic",
+        ghosts: str = "frontier",
+        ghost_cost: str = "path",
         **kwargs: Any,
     ) -> None:
         # the base class keeps its own occupancy grid (``grid`` keys) for the watchdog and the
@@ -83,11 +99,20 @@ class ReVoLTAgent(FrontierAgent):
             raise ValueError("agent revolt: the config group 'reasoner' must be set (e.g. reasoner=uct)")
         self.local_planner = PLANNERS.build(planner)
         reasoner = dict(reasoner)
-        if subgoal_types is not None and reasoner.get("type") in REASONERS and hasattr(
-                REASONERS.get(reasoner["type"]), "candidates"):
+        graph_reasoner = reasoner.get("type") in REASONERS and hasattr(REASONERS.get(reasoner["type"]), "candidates")
+        if subgoal_types is not None and graph_reasoner:
             reasoner["candidate_types"] = list(subgoal_types)
+        if distance is not None and graph_reasoner:
+            reasoner["distance"] = str(distance)
         self.reasoner = REASONERS.build(reasoner, seed=int(seed))
         self.prior = PRIORS.build(prior) if prior else None
+        if ghosts not in ("frontier", "planner"):
+            raise ValueError(f"agent revolt: ghosts must be 'frontier' or 'planner'; got {ghosts!r}")
+        self.ghost_source = ghosts
+        if ghost_cost not in ("frontier", "path"):
+            raise ValueError(f"agent revolt: ghost_cost must be 'frontier' or 'path'; got {ghost_cost!r}")
+        self.ghost_cost = ghost_cost
+        self._ghost_extra: dict[tuple[int, int], float] = {}
         self.graph_kwargs = dict(graph or {})
         self.switch_margin = float(switch_margin)
         self.graph: TopoGraph | None = None
@@ -97,6 +122,9 @@ class ReVoLTAgent(FrontierAgent):
     # ------------------------------------------------------------------ episode
     def reset(self, context: AgentContext, new_house: bool = True) -> None:
         keep = not new_house and self.graph is not None
+        if keep and self._recent:  # fuse what was seen since the last sub-goal choice (e.g. the target)
+            _, x, y, yaw = self._recent[-1]
+            self.graph.update(self._local_graph(), Pose2D(x, y, yaw), self._steps_total)  # type: ignore[union-attr]
         super().reset(context, new_house)
         self.reasoner.reset(self.target, self.prior)
         if keep:
@@ -148,7 +176,17 @@ class ReVoLTAgent(FrontierAgent):
     def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
         assert self.graph is not None
         self._settle_goal()
-        self.graph.update(self._local_graph(), pose, self._steps_total)
+        geodesic = getattr(self.reasoner, "distance", None) == "geodesic"
+        if geodesic or self.ghost_source == "frontier":
+            self._dist = self._distances(pose)
+        local = self._local_graph()
+        if self.ghost_source == "frontier":
+            local.ghosts = self._frontier_ghosts(local.vertices, pose)
+        self.graph.update(local, pose, self._steps_total)
+        if self.ghost_source == "frontier":
+            self._drop_stale_ghosts(local.ghosts)
+        if geodesic:
+            self.reasoner.distance_fn = self._map_distances
         node = self.reasoner.select(self.graph, pose.xy)
         if node is None:  # nothing in the topological graph yet: the geometric fallback
             self.goal_node = None
@@ -170,6 +208,70 @@ class ReVoLTAgent(FrontierAgent):
         self.goal_node, self.goal_score = node, score
         self.frontier_goals = [point]
         return point, -score
+
+    def _frontier_ghosts(self, vertices: np.ndarray, pose: Pose2D) -> list[Ghost]:
+        """Black ghosts from the occupancy grid's frontier clusters (see ``ghosts``)."""
+        g = self.planner.grid
+        self._ghost_extra = {}
+        dist = self._dist
+        V = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
+        out: list[Ghost] = []
+        if dist is None:
+            return out
+        for f in g.frontiers(self.min_frontier_cells, radius_m=max(self.radius_m - g.resolution_m, 0.0)):
+            rc = g.world_to_cell(f.cells)
+            ok = g.in_grid(rc)
+            if not ok.any():
+                continue
+            d = dist[rc[ok, 0], rc[ok, 1]]
+            if not np.isfinite(d).any():
+                continue
+            i = int(np.argmin(d))
+            point = f.cells[ok][i]
+            if self._blacklisted(point):
+                continue
+            v = int(np.argmin(np.sum((V - point) ** 2, axis=1))) if len(V) else -1
+            out.append(Ghost(position=np.asarray(point, dtype=np.float64), vertex=v))
+            if self.ghost_cost == "frontier":  # the frontier baseline's cost J, less the path length
+                bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
+                turn = abs(math.remainder(bearing - pose.yaw, 2 * math.pi))
+                self._ghost_extra[self._ghost_key(point)] = (
+                    -self.size_weight * min(f.size * g.resolution_m, self.size_cap_m)
+                    + self.turn_weight_m * turn / math.pi)
+        return out
+
+    @staticmethod
+    def _ghost_key(xy: np.ndarray) -> tuple[int, int]:
+        return int(round(float(xy[0]) * 1000)), int(round(float(xy[1]) * 1000))
+
+    def _drop_stale_ghosts(self, current: list[Ghost]) -> None:
+        """Remove the black ghosts that are no longer at a frontier (the area was seen)."""
+        assert self.graph is not None
+        P = np.array([gh.position for gh in current]).reshape(-1, 2)
+        for gid in self.graph.ids(NodeType.BLACK_GHOST):
+            xy = self.graph.node(gid).position
+            if not len(P) or float(np.min(np.sum((P - xy) ** 2, axis=1))) > 1e-12:
+                self.graph.remove(gid, explored=False)
+
+    #: a node off the map's free space takes the path length of the best cell this close, metres
+    snap_radius_m = 0.3
+
+    def _map_distances(self, xy: np.ndarray) -> np.ndarray:
+        """Path lengths (metres) from the robot to points ``(k, 2)`` on the occupancy grid of
+        the last :meth:`_distances` (``inf`` where there is no path)."""
+        dist, g = self._dist, self.planner.grid
+        out = np.full(len(xy), np.inf)
+        if dist is None:
+            return out
+        r = int(round(self.snap_radius_m / g.resolution_m))
+        H, W = dist.shape
+        for k, (i, j) in enumerate(g.world_to_cell(np.asarray(xy, dtype=np.float64).reshape(-1, 2))):
+            i0, i1, j0, j1 = max(int(i) - r, 0), min(int(i) + r + 1, H), max(int(j) - r, 0), min(int(j) + r + 1, W)
+            if i0 < i1 and j0 < j1:
+                out[k] = float(dist[i0:i1, j0:j1].min())
+        if self._ghost_extra:
+            out += np.array([self._ghost_extra.get(self._ghost_key(p), 0.0) for p in np.asarray(xy).reshape(-1, 2)])
+        return out
 
     def _current_goal_still_frontier(self) -> bool:
         if self.goal_node is None:

@@ -24,7 +24,12 @@ the path into one discrete action:
   blockage on the map (an arc of cells just ahead, below the depth camera's range or
   view) and turn the robot 90° towards the clearer side. Such marks are forgotten when
   they leave no path to the goal. The rolling grid follows the robot and, where it
-  fits, the goal.
+  fits, the goal;
+* **path reuse**: a planned path is followed for up to ``reuse_steps`` more steps without
+  re-planning while it stays valid: same goal, the robot within ``reuse_off_path_m`` of it,
+  and every cell still ahead on it traversable on the current map at the radius it was
+  planned with. Any change on the path (a new obstacle, a collision mark) re-plans at once;
+  ``reuse_steps: 0`` plans every step.
 
 Status becomes ``failed`` after ``max_collisions`` contacts, when no path exists even
 with the inflation reduced to the radius less a cell, or when the distance to the goal
@@ -98,6 +103,8 @@ class AStarController(Controller):
         recovery_after: forward steps in a row that did not move before the stuck recovery.
         max_collisions: contacts (short forward steps) towards one goal before giving up.
         patience_steps: steps without getting closer to the goal before giving up.
+        reuse_steps: steps a valid path is followed before it is re-planned (0: every step).
+        reuse_off_path_m: a path farther than this from the robot is re-planned, metres.
     """
 
     def __init__(
@@ -117,8 +124,16 @@ class AStarController(Controller):
         recovery_after: int = 4,
         max_collisions: int = 60,
         patience_steps: int = 200,
+        reuse_steps: int = 3,
+        reuse_off_path_m: float = 0.3,
         **unused: Any,
     ) -> None:
+        if not (isinstance(reuse_steps, int) and not isinstance(reuse_steps, bool) and reuse_steps >= 0):
+            raise ValueError(f"controller astar: reuse_steps must be an integer >= 0, got {reuse_steps!r}")
+        self.reuse_steps = int(reuse_steps)
+        self.reuse_off_path_m = float(reuse_off_path_m)
+        self._path_age = 0
+        self._path_radius = 0.0
         if not turn_tolerance_deg > 0:
             raise ValueError(f"controller astar: turn_tolerance_deg must be > 0, got {turn_tolerance_deg!r}")
         self.grid = OccupancyGrid(resolution_m=resolution_m, size_m=map_size_m, rolling=True)
@@ -172,6 +187,7 @@ class AStarController(Controller):
         #: why the status became failed ("" while running or reached)
         self.failure = ""
         self.path = None
+        self._path_age = 0
         self.waypoint = None
         self._queue.clear()
         self.collisions = 0
@@ -371,26 +387,48 @@ class AStarController(Controller):
         # the rolling window follows the robot and, as far as it fits, the goal
         self.grid.ensure_contains(np.minimum(pose.xy, goal), np.maximum(pose.xy, goal))
         self.grid.ensure_contains(pose.xy, pose.xy)
-        kw = dict(goal_tolerance_m=tolerance_m * 0.8, unknown_ok=True, unknown_cost=self.unknown_cost,
-                  proximity_m=self.proximity_m, proximity_cost=self.proximity_cost, escape_m=self.inflation_m)
-        squeeze = max(self.radius_m - self.grid.resolution_m, 0.0)
-        path = self.grid.plan(pose.xy, goal, self.inflation_m, **kw)
-        if path is None:  # squeeze: plan with the bare radius less a cell
-            path = self.grid.plan(pose.xy, goal, squeeze, **kw)
-        if path is None and self._forget_marks():  # collision marks may have closed the only way
-            path = self.grid.plan(pose.xy, goal, squeeze, **kw)
-        if path is None:
-            return self._fail("no path to the goal on the local map")
-        self.path = path
-        end_gap = float(np.linalg.norm(path[-1] - goal))
-        if len(path) <= 2 and end_gap > tolerance_m:
-            # already at the closest reachable cell and still not there
-            return self._fail(f"closest reachable point is {end_gap:.2f} m from the goal")
+        path = self._reusable_path(pose)
+        if path is not None:
+            self._path_age += 1
+        else:
+            kw = dict(goal_tolerance_m=tolerance_m * 0.8, unknown_ok=True, unknown_cost=self.unknown_cost,
+                      proximity_m=self.proximity_m, proximity_cost=self.proximity_cost, escape_m=self.inflation_m)
+            squeeze = max(self.radius_m - self.grid.resolution_m, 0.0)
+            radius = self.inflation_m
+            path = self.grid.plan(pose.xy, goal, radius, **kw)
+            if path is None:  # squeeze: plan with the bare radius less a cell
+                radius = squeeze
+                path = self.grid.plan(pose.xy, goal, squeeze, **kw)
+            if path is None and self._forget_marks():  # collision marks may have closed the only way
+                path = self.grid.plan(pose.xy, goal, squeeze, **kw)
+            if path is None:
+                self.path = None
+                return self._fail("no path to the goal on the local map")
+            self.path, self._path_age, self._path_radius = path, 0, radius
+            end_gap = float(np.linalg.norm(path[-1] - goal))
+            if len(path) <= 2 and end_gap > tolerance_m:
+                # already at the closest reachable cell and still not there
+                return self._fail(f"closest reachable point is {end_gap:.2f} m from the goal")
         wp = lookahead_point(path, pose.xy, self.lookahead_m, self._visible)
         if np.linalg.norm(wp - pose.xy) < 1e-6:
             wp = path[-1]
         self.waypoint = wp
         return steer(pose, wp, self.turn_tolerance_rad)
+
+    def _reusable_path(self, pose: Pose2D) -> np.ndarray | None:
+        """The current path if it may be followed without re-planning (``reuse_steps``)."""
+        path = self.path
+        if path is None or self._path_age >= self.reuse_steps or len(path) < 2:
+            return None
+        d = np.linalg.norm(path - pose.xy, axis=1)
+        i0 = int(np.argmin(d))
+        if d[i0] > self.reuse_off_path_m:
+            return None
+        rc = self.grid.world_to_cell(path[i0 + 1:])
+        if not len(rc) or not self.grid.in_grid(rc).all():
+            return None
+        trav = self.grid.traversable(self._path_radius, True)
+        return path if bool(trav[rc[:, 0], rc[:, 1]].all()) else None
 
     def _fail(self, reason: str) -> int:
         self.status = ControlStatus.FAILED

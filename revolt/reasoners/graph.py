@@ -68,6 +68,10 @@ from revolt.types import Pose2D
 log = logging.getLogger(__name__)
 
 
+#: how a black ghost's ω is computed (:meth:`TopoGraph._compute_omega`)
+GHOST_VALUES = ("rollout", "region", "mean")
+
+
 class NodeType(str, Enum):
     """The layers of the topological graph."""
 
@@ -284,7 +288,11 @@ class TopoGraph:
         ghost_cover_radius_m: float = 0.6,
         ghost_miss_updates: int = 3,
         position_smoothing: int = 10,
+        ghost_value: str = "rollout",
     ) -> None:
+        if ghost_value not in GHOST_VALUES:
+            raise ValueError(f"TopoGraph: ghost_value must be one of {', '.join(GHOST_VALUES)}; got {ghost_value!r}")
+        self.ghost_value = ghost_value
         for name, v in [
             ("vertex_merge_radius_m", vertex_merge_radius_m), ("clique_merge_radius_m", clique_merge_radius_m),
             ("object_merge_radius_m", object_merge_radius_m), ("object_attach_radius_m", object_attach_radius_m),
@@ -596,15 +604,20 @@ class TopoGraph:
         self._edge_len[self._edge_of[gid]] = max(math.hypot(ox, oy), 1e-6)
         return gid
 
-    def remove(self, node_id: int) -> None:
-        """Remove a black ghost (explored); its arrivals stay counted in its parent's ``N``."""
+    def remove(self, node_id: int, explored: bool = True) -> None:
+        """Remove a black ghost; its arrivals stay counted in its parent's ``N``.
+
+        ``explored=True``: the direction was explored, so no new ghost is created within
+        ``ghost_merge_radius_m`` of it; ``False``: it only went stale (e.g. its frontier moved).
+        """
         nd = self.node(node_id)
         if nd.type is not NodeType.BLACK_GHOST:
             raise ValueError(f"TopoGraph.remove: only black ghosts are removed; node {node_id} is a {nd.type.value}")
         par = self._nodes[nd.parent]
         par.children.remove(nd.id)
         par.absorbed += nd.n + nd.absorbed
-        self._explored.append(nd.position.copy())
+        if explored:
+            self._explored.append(nd.position.copy())
         del self._nodes[nd.id]
         del self._by_type[nd.type][nd.id]
         self._omega.pop(nd.id, None)
@@ -1164,12 +1177,15 @@ class TopoGraph:
         if nd.type is NodeType.BLACK_GHOST:
             seq = self.region_sequence(nd.id)
             key = tuple(r for r in seq if r)
+            here = self._set_value(seq[-1]) if self.ghost_value != "rollout" and seq and seq[-1] else None
+            if here is not None and self.ghost_value == "region":
+                return here
             v = self._memo_rollout.get(key)
             if v is None:
                 v = float(self._prior.rollout_value([list(r) for r in key], self._target))
                 self.prior_calls += 1
                 self._memo_rollout[key] = v
-            return v
+            return v if here is None else 0.5 * (v + here)
         return None
 
     def region_sequence(self, node_id: int) -> list[tuple[str, ...]]:

@@ -20,7 +20,7 @@ from revolt.core import Reasoner
 from revolt.reasoners.graph import LEVEL1_TYPES, TYPE_CODE, NodeType, TopoGraph, TreeStats
 from revolt.registries import REASONERS
 
-DISTANCE_MODES = ("euclidean", "graph")
+DISTANCE_MODES = ("euclidean", "graph", "geodesic")
 BONUS_MODES = ("ucb", "threshold")
 
 
@@ -75,7 +75,11 @@ class GraphReasoner(Reasoner):
        level 1.
 
     Args:
-        distance: ``euclidean`` or ``graph`` (see :meth:`TopoGraph.path_distances`).
+        distance: ``euclidean`` or ``graph`` (see :meth:`TopoGraph.path_distances`), or
+            ``geodesic``: path costs on the caller's map, metres, from :attr:`distance_fn`
+            (the ReVoLT agent sets it to its occupancy grid's shortest paths around walls and
+            furniture, with the frontier cost terms for black ghosts); where the map has no
+            path, the straight line plus ``unreachable_penalty_m``.
         candidate_types: which node types are vertex/clique-level candidates (default
             all of ``vertex``, ``clique``, ``black_ghost``).
         reached_radius_m: candidates this close to the agent are skipped, metres.
@@ -122,6 +126,9 @@ class GraphReasoner(Reasoner):
         self._focus: int | None = None
         self._last_pick: tuple[int, int] | None = None  # (level-1 id, its n when picked)
         self._stats: TreeStats | None = None
+        #: ``distance="geodesic"``: maps ``(k, 2)`` points to ``k`` path lengths from the agent
+        #: (metres, ``inf`` where unreachable); set by the caller before :meth:`select`.
+        self.distance_fn: Any = None
         #: The last decision (``None`` before the first pick or when nothing was left).
         self.last_decision: Decision | None = None
 
@@ -241,11 +248,23 @@ class GraphReasoner(Reasoner):
     def _outside(graph: TopoGraph, node_id: int, cur: int | None) -> bool:
         return cur is not None and not graph.is_descendant(node_id, cur)
 
+    #: ``distance="geodesic"``: added to the straight line where the map has no path, metres.
+    unreachable_penalty_m = 10.0
+
     def _distances(self, graph: TopoGraph, st: TreeStats, rows: np.ndarray, pos: np.ndarray) -> np.ndarray:
+        d = st.xy[rows] - pos
+        eu = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
         if self.distance == "euclidean":
-            d = st.xy[rows] - pos
-            return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
-        return graph.path_distances(pos, st.ids[rows].tolist(), self.distance)
+            return eu
+        if self.distance == "graph":
+            return graph.path_distances(pos, st.ids[rows].tolist(), self.distance)
+        if self.distance_fn is None:
+            raise RuntimeError(f"reasoner {self.kind}: distance=geodesic needs distance_fn (a map's path "
+                               "lengths); the ReVoLT agent sets it, other callers must too")
+        geo = np.asarray(self.distance_fn(st.xy[rows]), dtype=np.float64).reshape(-1)
+        if geo.shape != eu.shape:
+            raise ValueError(f"reasoner {self.kind}: distance_fn returned {geo.shape[0]} distances for {len(eu)} points")
+        return np.where(np.isfinite(geo), geo, eu + self.unreachable_penalty_m)
 
     def _own_values(self, st: TreeStats, rows: np.ndarray) -> np.ndarray:
         """ω of the rows; nodes without evidence get ``empty_value`` (or 0)."""

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from revolt.agents.revolt import ReVoLTAgent
@@ -62,13 +63,48 @@ def test_continuous_mode_reuses_the_graph(sim):
     runner = EpisodeRunner(sim, ag, 0, "continuous", EpisodeOptions())
     first = runner.run(ep1, 0, False)
     graph = ag.graph
-    assert first["success"] == 1.0 and graph.objects("table")
+    assert first["success"] == 1.0
     ep2 = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "c2")  # the same search again
     second = runner.run(ep2, 1, True)
     assert ag.graph is graph, "continuous mode keeps the topological graph"
+    assert graph.objects("table"), "the last view of episode 1 (the target) was fused at the reset"
     assert second["success"] == 1.0
     assert second["steps"] < first["steps"]
     # a new house resets it
     fresh = ReVoLTAgent(**COMPONENTS)
     rec = EpisodeRunner(sim, fresh, 0, "independent", EpisodeOptions()).run(ep2, 0, False)
     assert rec["steps"] > second["steps"]
+
+
+def test_black_ghosts_are_the_map_frontiers_and_distances_go_around_walls(sim):
+    from revolt.types import Action, AgentContext, Pose2D
+
+    ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "fg")
+    ag = ReVoLTAgent(**COMPONENTS)
+    obs = sim.reset(ep)
+    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
+                          agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
+                          episode_id=ep.episode_id, scene_id=ep.scene_id))
+    for _ in range(20):
+        a = ag.act(obs)
+        assert a != Action.STOP
+        obs = sim.step(a)
+    pose = Pose2D.from_gps_compass(obs)
+    ag._choose_frontier(pose)
+    grid = ag.planner.grid
+    ghosts = [ag.graph.node(i).position for i in ag.graph.ids(NodeType.BLACK_GHOST)]
+    assert ghosts, "the rooms beyond the first are unexplored: there are frontiers"
+    # every black ghost is a frontier cluster's nearest reachable cell (the map's unexplored directions)
+    cells = [f.cells for f in grid.frontiers(ag.min_frontier_cells, radius_m=ag.radius_m - grid.resolution_m)]
+    for p in ghosts:
+        assert any(np.min(np.linalg.norm(c - p, axis=1)) < 1e-9 for c in cells)
+    # the reasoner measures path lengths on the occupancy grid: never shorter than the straight line
+    assert ag.reasoner.distance == "geodesic"
+    ag.ghost_cost, ag._ghost_extra = "path", {}
+    P = np.array(ghosts)
+    geo = ag._map_distances(P)
+    eu = np.linalg.norm(P - pose.xy, axis=1)
+    assert np.all(geo >= eu - math.sqrt(2) * ag.snap_radius_m - grid.resolution_m)  # the snap box
+    # a point straight behind the wall of the start room is much farther by path than by line
+    behind = np.array([[pose.x, -0.6]]) if pose.y > 0 else np.array([[pose.x, 6.6]])
+    assert ag._map_distances(behind)[0] > np.linalg.norm(behind[0] - pose.xy) + 0.5

@@ -57,3 +57,44 @@ def test_astar_bad_config():
 
     with pytest.raises(ValueError, match="turn_tolerance_deg"):
         CONTROLLERS.build({"type": "astar", "turn_tolerance_deg": 0})
+
+
+def test_astar_path_reuse_plans_less_and_still_reaches(sim, run_controller, monkeypatch):
+    from revolt.planners.grid import OccupancyGrid
+
+    calls = {"n": 0}
+    plan = OccupancyGrid.plan
+
+    def counting(self, *a, **kw):
+        calls["n"] += 1
+        return plan(self, *a, **kw)
+
+    monkeypatch.setattr(OccupancyGrid, "plan", counting)
+    runs = {}
+    for reuse in (0, 3):
+        calls["n"] = 0
+        c, traj = run_controller(sim, {"type": "astar", "reuse_steps": reuse})
+        assert c.status == ControlStatus.REACHED, c.failure
+        runs[reuse] = (calls["n"], len(traj))
+    # planning every step: at least one plan per step; reuse: far fewer, same goal reached
+    assert runs[0][0] >= runs[0][1] - 1
+    assert runs[3][0] < 0.6 * runs[3][1]
+
+
+def test_astar_reused_path_is_dropped_when_the_map_blocks_it(sim):
+    from revolt.controllers.astar import AStarController
+
+    c = AStarController(reuse_steps=5)
+    c.grid.ensure_contains(np.array([-1.0, -1.0]), np.array([3.0, 1.0]))
+    c.path = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0], [2.0, 0.0]])
+    c._path_radius = 0.18
+    pose = Pose2D(0.1, 0.05, 0.0)
+    assert c._reusable_path(pose) is c.path
+    assert c._reusable_path(Pose2D(0.1, 0.6, 0.0)) is None  # off the path
+    c._path_age = 5
+    assert c._reusable_path(pose) is None  # re-planned every reuse_steps
+    c._path_age = 0
+    c.grid.mark_occupied(np.array([[1.5, 0.0]]))  # an obstacle appears on the path
+    assert c._reusable_path(pose) is None
+    with pytest.raises(ValueError, match="reuse_steps"):
+        AStarController(reuse_steps=-1)

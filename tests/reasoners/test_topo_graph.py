@@ -174,6 +174,51 @@ def test_black_ghost_value_is_the_rollout_of_the_regions_on_its_tree_path():
     assert ("rollout", (("sink",), ("counter",))) in p.calls
 
 
+def test_ghost_value_modes_region_and_mean():
+    p = prior(rollouts={("counter",): 0.05, ("sink",): 0.9})
+
+    def build(mode):
+        g = TopoGraph(govern_max_m=2.0, ghost_value=mode)
+        g.update(local_graph([[0.0, 0.0], [5.0, 0.0]], edges=[[0, 1]],
+                             cliques=[clique(1.0, 0.0, ("sink", 1.0, 0.0))]), Pose2D(0.0, 0.0, 0.0))
+        g.update(local_graph([[5.0, 0.0], [6.0, 1.0]], edges=[[0, 1]],
+                             cliques=[clique(6.0, 0.0, ("counter", 6.0, 0.0))],
+                             ghosts=[(6.5, 1.5, 1, 1.0, 0.0)]), Pose2D(5.0, 0.0, 0.0))
+        (ghost,) = g.ids(NodeType.BLACK_GHOST)
+        g.refresh_values(p, "toilet")
+        return g, ghost
+
+    g, ghost = build("rollout")
+    assert g.region_sequence(ghost) == [("sink",), ("counter",)]
+    assert g.omega(ghost) == pytest.approx(0.05)
+    # region: the value of the objects of the region the ghost is in (its vertex's), 0.1
+    g, ghost = build("region")
+    assert g.omega(ghost) == pytest.approx(PRIOR_TABLE["counter"])
+    # mean of the two
+    g, ghost = build("mean")
+    assert g.omega(ghost) == pytest.approx(0.5 * (0.05 + PRIOR_TABLE["counter"]))
+    # a ghost whose region has no objects falls back to the rollout
+    g = TopoGraph(govern_max_m=2.0, ghost_value="region")
+    g.update(local_graph([[0.0, 0.0]], ghosts=[(1.0, 0.0, 0, 1.0, 0.0)]), Pose2D(0.0, 0.0, 0.0))
+    g.refresh_values(p, "toilet")
+    assert g.omega(g.ids(NodeType.BLACK_GHOST)[0]) == pytest.approx(0.4)
+    with pytest.raises(ValueError, match="ghost_value"):
+        TopoGraph(ghost_value="nearest")
+
+
+def test_a_ghost_removed_as_stale_does_not_block_new_ghosts_there():
+    g = TopoGraph()
+    g.update(local_graph([[0.0, 0.0]], ghosts=[(2.0, 0.0, 0, 1.0, 0.0), (0.0, 2.0, 0, 0.0, 1.0)]),
+             Pose2D(0.0, 0.0, 0.0))
+    east, north = g.ids(NodeType.BLACK_GHOST)
+    g.remove(east, explored=False)
+    g.remove(north)
+    g.update(local_graph([[0.0, 0.0]], ghosts=[(2.1, 0.0, 0, 1.0, 0.0), (0.0, 2.1, 0, 0.0, 1.0)]),
+             Pose2D(0.0, 0.0, 0.0))
+    (again,) = g.ids(NodeType.BLACK_GHOST)
+    assert np.allclose(g.node(again).position, [2.1, 0.0])
+
+
 def test_regions_sharing_an_object_are_one_region():
     g = TopoGraph(govern_max_m=2.0)
     g.update(local_graph([[0.0, 0.0], [1.5, 0.0]], edges=[[0, 1]],

@@ -1,6 +1,7 @@
 """UCT reasoner: the exploration value, n_i = 0, the ablations, back-tracking, object level."""
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -19,8 +20,17 @@ CONF = Path(revolt.reasoners.__file__).resolve().parent.parent / "conf" / "reaso
 TABLE = {"sink": 0.7, "towel": 0.6, "counter": 0.05, "sofa": 0.2}
 
 
+@functools.lru_cache(maxsize=None)
+def _composed(name: str):
+    """conf/reasoner/<name>.yaml as Hydra composes it (the ablation files extend uct.yaml)."""
+    from hydra import compose, initialize_config_module
+
+    with initialize_config_module("revolt.conf", version_base="1.3"):
+        return compose("eval", [f"reasoner={name}"]).reasoner
+
+
 def uct(name: str = "uct", **kw) -> UCTReasoner:
-    cfg = OmegaConf.load(CONF / f"{name}.yaml")
+    cfg = OmegaConf.create(OmegaConf.to_container(_composed(name)))
     for k, v in kw.items():
         cfg[k] = v
     r = REASONERS.build(cfg)
@@ -74,11 +84,11 @@ def test_value_on_a_hand_built_tree_equals_the_formula():
     d_towel = math.hypot(3.6, 1.1)
     assert r.value(g, n["towel"], x) == pytest.approx(0.6 + 100.0 - 0.5 * d_towel / 10)
     # include_self: the mean is over the node and its descendants
-    r2 = uct(include_self=True)
+    r2 = uct(include_self=True, distance_scale_m=10.0)
     r2.reset("toilet", p)
     assert r2.value(g, n["A"], x) == pytest.approx((0.9 + 0.9 + 0.7 + 0.6) / 4 + math.sqrt(math.log(4) / 2) - 0.15)
     # empty_value: nodes without evidence count with that ω
-    r3 = uct(empty_value=0.1)
+    r3 = uct(empty_value=0.1, distance_scale_m=10.0)
     r3.reset("toilet", p)
     assert r3.value(g, n["R"], x) == pytest.approx((0.9 + 0.1 + 0.9 + 0.7 + 0.6 + 0.4) / 6 + math.sqrt(math.log(5)))
     # c1, c2 are honoured
@@ -158,7 +168,7 @@ def backtrack_tree(counter_seen: bool):
 def test_back_tracking_when_a_subtree_value_drops():
     prior = TablePrior(TABLE, sets={("sink",): 0.8, ("counter", "sink"): 0.05},
                        rollouts={("sink",): 0.9, ("counter", "sink"): 0.05}, rollout_default=0.4)
-    r = uct()
+    r = uct(distance_scale_m=10.0)
     r.reset("toilet", prior)
     at_a = [4.0, 0.0]
     # a bathroom-like region around A: keep going through A's doorway
@@ -187,7 +197,7 @@ def test_back_tracking_to_the_parent_through_the_bonus():
     for _ in range(3):  # pacing between A and A2
         g.mark_arrival(A)
         g.mark_arrival(A2)
-    r = uct()
+    r = uct(distance_scale_m=10.0)
     r.reset("toilet", TablePrior(TABLE))
     pos = [8.0, 0.0]
     v = {i: r.value(g, i, pos) for i in (R, A, B)}
@@ -253,7 +263,7 @@ def test_configs_build_and_bad_values_fail_clearly():
     names = sorted(p.stem for p in CONF.glob("*.yaml"))
     assert names == ["greedy", "random", "uct", "uct_no_bonus", "uct_no_distance"]
     for name in names:
-        cfg = OmegaConf.load(CONF / f"{name}.yaml")
+        cfg = _composed(name)
         assert REASONERS.build(cfg).__class__.__name__.lower().startswith(cfg.type)
     from hydra import compose, initialize_config_module
 
@@ -280,7 +290,7 @@ def test_online_episode_on_a_corridor_of_rooms():
     prior = TablePrior(TABLE, sets={("sink", "towel"): 0.9, ("counter",): 0.05, ("sofa",): 0.2},
                        rollouts={("sink", "towel"): 0.9}, rollout_default=0.3)
     g = TopoGraph()
-    r = uct()
+    r = uct(distance_scale_m=10.0)
     r.reset("toilet", prior)
 
     rooms = {0: ("sofa",), 6: ("counter",), 12: ("sink", "towel")}
@@ -367,3 +377,24 @@ def test_a_focused_object_is_kept_until_reached():
     assert r.select(g, [0.0, -0.4]) == a  # b is nearer now, but a is being viewed
     g.mark_arrival(a)
     assert r.select(g, [0.0, -0.4]) == b
+
+
+def test_geodesic_distance_takes_the_callers_path_lengths():
+    g, n = hand_tree()
+    r = uct(c2=0.5, distance_scale_m=10.0, distance="geodesic")
+    r.reset("toilet", TablePrior(TABLE, sets={("sink", "towel"): 0.9}, rollout_default=0.4))
+    with pytest.raises(RuntimeError, match="distance_fn"):
+        r.value(g, n["G"], [0.0, 0.0])
+    # a wall between the robot and G: the map's path is 9 m, not the straight 6 m
+    paths = {(-6.0, 0.0): 9.0, (3.0, 0.0): 1.0, (-4.0, 0.0): np.inf}
+    r.distance_fn = lambda xy: np.array([paths.get(tuple(map(float, p)), 0.0) for p in xy])
+    t = r.terms(g, n["G"], [0.0, 0.0])
+    assert t["distance_m"] == pytest.approx(9.0)
+    assert t["value"] == pytest.approx(0.4 + 100.0 - 0.5 * 9.0 / 10)
+    # the caller's cost is used as it is (it may add or subtract terms of its own)
+    assert r.terms(g, n["A"], [0.0, 0.0])["distance_m"] == pytest.approx(1.0)
+    # no path on the map: the straight line plus the penalty
+    assert r.terms(g, n["B"], [0.0, 0.0])["distance_m"] == pytest.approx(4.0 + r.unreachable_penalty_m)
+    r.distance_fn = lambda xy: np.zeros(len(xy) + 1)
+    with pytest.raises(ValueError, match="distance_fn returned"):
+        r.value(g, n["G"], [0.0, 0.0])

@@ -4,10 +4,20 @@
 #   revolt-eval agent=revolt reasoner=uct planner=voronoi prior=revolt
 type: revolt
 switch_margin: 0.1          # a new node must beat the current sub-goal's score by this to replace it
-subgoal_types: [clique, black_ghost]  # node types picked as sub-goals (overrides reasoner.candidate_types;
-                            # null = the reasoner's): vertices stay in the tree as structure, going to
-                            # them measured worse (docs/results.md)
-graph: {}                   # TopoGraph keyword arguments (merge radii, governed cliques, ...)
+subgoal_types: [black_ghost]  # node types picked as sub-goals (overrides reasoner.candidate_types; null =
+                            # the reasoner's): vertices and cliques stay in the tree as structure and
+                            # value; going to them measured worse (docs/results.md)
+distance: geodesic          # the reasoner's L_dis (overrides reasoner.distance; null = the reasoner's):
+                            # geodesic = path length on the agent's occupancy grid, around walls
+ghosts: frontier            # black ghosts: frontier = the occupancy grid's frontier clusters (nearest
+                            # reachable cell, hung on the nearest Voronoi vertex) | planner = the
+                            # Voronoi window's own open edges
+ghost_cost: path            # a ghost's distance: path = path length | frontier = the frontier
+                            # baseline's cost (path - size bonus + turn cost); path measured better
+graph:                      # TopoGraph keyword arguments (merge radii, governed cliques, ...)
+  ghost_value: region       # ω of a black ghost: region = value of the objects of the region it opens
+                            # from (its vertex's governed cliques; rollout when none) | rollout = the
+                            # c-GraphRNN rollout of the tree path's regions (paper) | mean = both
 grid:                       # the agent's own occupancy grid (watchdog + fallback when the graph is empty)
   resolution_m: 0.05        # grid cell, metres
   stride: 2                 # depth pixels used, every stride-th
@@ -19,4 +29,4 @@ min_score: 0.5              # target detections below this score are ignored
 min_detections: 1           # frames a target must be seen in before going for it
 stop_distance_m: 0.8        # STOP within this floor distance of the target's nearest point, metres
 give_up_distance_m: 0.95    # STOP here when the controller cannot get closer, metres
-max_target_failures: 2      # a target the controller failed to reach this often is dropped
+max_target_failures: 4      # a target the controller failed to reach this often is dropped (as frontier)

@@ -16,3 +16,5 @@ proximity_cost: 2.0       # extra cost factor at zero clearance
 recovery_after: 4         # forward steps in a row that did not move before the stuck recovery
 max_collisions: 60        # short forward steps (contacts) towards one goal before status failed
 patience_steps: 200       # steps without getting closer before status failed
+reuse_steps: 3            # steps a still-valid path is followed before re-planning (0: plan every step)
+reuse_off_path_m: 0.3     # a path farther than this from the robot is re-planned, metres

@@ -4,8 +4,10 @@
 type: uct
 c1: 1.0                   # weight of the UCT bonus sqrt(ln N_i / n_i) (paper: 1)
 c2: 0.5                   # weight of the distance penalty L_dis (paper: 0.5)
-distance_scale_m: 10.0    # L_dis = distance / distance_scale_m (metres per unit of penalty)
+distance_scale_m: 5.0     # L_dis = distance / distance_scale_m (metres per unit of penalty; 5 m measured
+                          # better than 10 m with the ReVoLT agent, docs/results.md)
 distance: euclidean       # euclidean | graph (shortest path over grey-ghost edges, never below euclidean)
+                          # | geodesic (the caller's map; agent=revolt sets it with agent.distance)
 bonus: ucb                # ucb (paper) | threshold (the "w/o bonus" ablation)
 unvisited_bonus: 100.0    # bonus factor of a node never reached (n_i = 0): such nodes go first
 max_arrivals: 2           # threshold mode only: a node reached this often is no longer selected

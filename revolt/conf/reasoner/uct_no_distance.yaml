@@ -1,16 +1,8 @@
-# Ablation "w/o distance" (paper §V): no distance penalty, c2 = 0:
-#   V(t|i) = mean ω of i's descendants + c1·sqrt(ln N_i / n_i).   revolt-eval reasoner=uct_no_distance
-type: uct
-c1: 1.0                   # weight of the UCT bonus sqrt(ln N_i / n_i) (paper: 1)
+# Ablation "w/o distance" (paper §V): UCT without the distance penalty, c2 = 0.
+#   revolt-eval reasoner=uct_no_distance
+# Everything else is reasoner=uct's (its file is the default below); the distance only breaks ties.
+defaults:
+  - uct
+  - _self_
+
 c2: 0.0                   # the ablation: no distance penalty
-distance_scale_m: 10.0    # unused when c2 = 0
-distance: euclidean       # euclidean | graph; with c2 = 0 only ties are broken by it
-bonus: ucb                # ucb (paper) | threshold
-unvisited_bonus: 100.0    # bonus factor of a node never reached (n_i = 0): such nodes go first
-max_arrivals: 2           # threshold mode only: a node reached this often is no longer selected
-include_self: false       # false: mean over descendants (paper; a leaf uses its own ω); true: node + descendants
-empty_value: null         # ω of a clique/vertex without objects; null = no evidence (left out of the means)
-candidate_types: [vertex, clique, black_ghost]  # node types that can be vertex/clique-level sub-goals
-reached_radius_m: 0.5     # candidates this close to the agent are already reached (skipped), metres
-max_failures: 2           # nodes the agent failed to reach this often are skipped
-switch_margin: 0.0        # keep the previous pick unless the new best beats its V by this (0: paper)
