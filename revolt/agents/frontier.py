@@ -297,16 +297,18 @@ class FrontierAgent(Agent):
     def _blacklisted(self, xy: np.ndarray) -> bool:
         return any(np.linalg.norm(xy - b) < self.blacklist_radius_m for b in self.blacklist)
 
-    def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
-        """``(goal point, cost J)`` of the best frontier, or ``(None, inf)``."""
+    def _frontier_points(self, pose: Pose2D, dist: np.ndarray | None = None) -> list[tuple[np.ndarray, float, float]]:
+        """``(point, path distance, length_m)`` of every reachable, not black-listed frontier
+        cluster; the point is its cell nearest by path. The path distances (``dist``, or
+        :meth:`_distances` when there are frontiers) are kept in ``self._dist``."""
         g = self.planner.grid
         frontiers = g.frontiers(self.min_frontier_cells, radius_m=max(self.radius_m - g.resolution_m, 0.0))
-        self.frontier_goals = []
         if not frontiers:
-            return None, math.inf
-        dist = self._distances(pose)
+            return []
+        if dist is None:
+            dist = self._distances(pose)
         self._dist = dist
-        best, best_j = None, math.inf
+        out = []
         for f in frontiers:
             rc = g.world_to_cell(f.cells)
             ok = g.in_grid(rc)
@@ -317,13 +319,23 @@ class FrontierAgent(Agent):
                 continue
             i = int(np.argmin(d))
             point = f.cells[ok][i]
-            if self._blacklisted(point):
-                continue
-            self.frontier_goals.append(point)
-            bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
-            turn = abs(math.remainder(bearing - pose.yaw, 2 * math.pi))
-            j = (float(d[i]) - self.size_weight * min(f.size * g.resolution_m, self.size_cap_m)
-                 + self.turn_weight_m * turn / math.pi)
+            if not self._blacklisted(point):
+                out.append((point, float(d[i]), f.size * g.resolution_m))
+        return out
+
+    def _frontier_cost(self, pose: Pose2D, point: np.ndarray, d: float, length_m: float) -> float:
+        """The cost ``J`` of a frontier at ``point``, ``d`` metres away by path (module docstring)."""
+        bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
+        turn = abs(math.remainder(bearing - pose.yaw, 2 * math.pi))
+        return d - self.size_weight * min(length_m, self.size_cap_m) + self.turn_weight_m * turn / math.pi
+
+    def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
+        """``(goal point, cost J)`` of the best frontier, or ``(None, inf)``."""
+        points = self._frontier_points(pose)
+        self.frontier_goals = [p for p, _, _ in points]
+        best, best_j = None, math.inf
+        for point, d, length in points:
+            j = self._frontier_cost(pose, point, d, length)
             if j < best_j:
                 best, best_j = point, j
         return best, best_j

@@ -211,33 +211,14 @@ class ReVoLTAgent(FrontierAgent):
 
     def _frontier_ghosts(self, vertices: np.ndarray, pose: Pose2D) -> list[Ghost]:
         """Black ghosts from the occupancy grid's frontier clusters (see ``ghosts``)."""
-        g = self.planner.grid
         self._ghost_extra = {}
-        dist = self._dist
         V = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
         out: list[Ghost] = []
-        if dist is None:
-            return out
-        for f in g.frontiers(self.min_frontier_cells, radius_m=max(self.radius_m - g.resolution_m, 0.0)):
-            rc = g.world_to_cell(f.cells)
-            ok = g.in_grid(rc)
-            if not ok.any():
-                continue
-            d = dist[rc[ok, 0], rc[ok, 1]]
-            if not np.isfinite(d).any():
-                continue
-            i = int(np.argmin(d))
-            point = f.cells[ok][i]
-            if self._blacklisted(point):
-                continue
+        for point, d, length in self._frontier_points(pose, self._dist):
             v = int(np.argmin(np.sum((V - point) ** 2, axis=1))) if len(V) else -1
             out.append(Ghost(position=np.asarray(point, dtype=np.float64), vertex=v))
             if self.ghost_cost == "frontier":  # the frontier baseline's cost J, less the path length
-                bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
-                turn = abs(math.remainder(bearing - pose.yaw, 2 * math.pi))
-                self._ghost_extra[self._ghost_key(point)] = (
-                    -self.size_weight * min(f.size * g.resolution_m, self.size_cap_m)
-                    + self.turn_weight_m * turn / math.pi)
+                self._ghost_extra[self._ghost_key(point)] = self._frontier_cost(pose, point, d, length) - d
         return out
 
     @staticmethod
