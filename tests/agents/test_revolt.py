@@ -105,6 +105,14 @@ def test_black_ghosts_are_the_map_frontiers_and_distances_go_around_walls(sim):
     geo = ag._map_distances(P)
     eu = np.linalg.norm(P - pose.xy, axis=1)
     assert np.all(geo >= eu - math.sqrt(2) * ag.snap_radius_m - grid.resolution_m)  # the snap box
+    # ghost_cost=frontier: a ghost's distance is the frontier baseline's cost J of its frontier
+    ag.ghost_cost = "frontier"
+    pts = {ag._ghost_key(p): (p, d, length) for p, d, length in ag._frontier_points(pose, ag._dist)}
+    ag._frontier_ghosts(np.zeros((0, 2)), pose)
+    for p, g_path in zip(P, geo):
+        q, d, length = pts[ag._ghost_key(p)]
+        assert ag._map_distances(p[None])[0] == pytest.approx(g_path + ag._frontier_cost(pose, q, d, length) - d)
+    ag.ghost_cost, ag._ghost_extra = "path", {}
     # a point straight behind the wall of the start room is much farther by path than by line
     behind = np.array([[pose.x, -0.6]]) if pose.y > 0 else np.array([[pose.x, 6.6]])
     assert ag._map_distances(behind)[0] > np.linalg.norm(behind[0] - pose.xy) + 0.5
