@@ -70,6 +70,14 @@ class ReVoLTAgent(FrontierAgent):
             ``frontier`` (with ``ghosts=frontier`` and ``distance=geodesic``): its frontier's
             cost as in the frontier baseline, path length
             ``- size_weight · min(length, size_cap_m) + turn_weight_m · |Δθ|/π``.
+        look_value: a sub-goal whose ω is at least this, once reached (or explored on the way),
+            gets a look-around of ``look_turns`` turns in place (free in path length: SPL
+            counts metres, not turns), at most one within ``look_radius_m`` per episode;
+            ``None``: never.
+        revisit_types: node types the reasoner picks from when no black ghost and no frontier
+            is left (e.g. ``[clique, vertex]``: objects seen from another side, places not
+            reached in this episode; vital in continuous mode, where the house is mapped
+            already); ``None`` or empty: STOP then, as the frontier baseline does.
         grid, initial_turns, replan_steps, goal_tolerance_m, stop_distance_m, ...: as
             :class:`~revolt.agents.frontier.FrontierAgent` (the shared navigation machinery).
     """
@@ -88,6 +96,10 @@ class ReVoLTAgent(FrontierAgent):
         distance: str | None = "geodesic",
         ghosts: str = "frontier",
         ghost_cost: str = "path",
+        look_value: float | None = None,
+        look_turns: int = 12,
+        look_radius_m: float = 1.5,
+        revisit_types: list[str] | None = None,
         **kwargs: Any,
     ) -> None:
         # the base class keeps its own occupancy grid (``grid`` keys) for the watchdog and the
@@ -113,6 +125,12 @@ class ReVoLTAgent(FrontierAgent):
             raise ValueError(f"agent revolt: ghost_cost must be 'frontier' or 'path'; got {ghost_cost!r}")
         self.ghost_cost = ghost_cost
         self._ghost_extra: dict[tuple[int, int], float] = {}
+        self.revisit_types = tuple(NodeType(t) for t in (revisit_types or ()))
+        self.look_value = None if look_value is None else float(look_value)
+        self.look_turns = int(look_turns)
+        self.look_radius_m = float(look_radius_m)
+        #: a sub-goal that vanished from the graph within this of the robot counts as reached
+        self.look_reach_m = 0.75
         self.graph_kwargs = dict(graph or {})
         self.switch_margin = float(switch_margin)
         self.graph: TopoGraph | None = None
@@ -135,6 +153,10 @@ class ReVoLTAgent(FrontierAgent):
             self.graph = TopoGraph(**self.graph_kwargs)
         self.goal_node = None
         self.goal_score = -math.inf
+        self.goal_omega: float | None = None
+        self._looks: list[np.ndarray] = []
+        #: look-arounds made this episode
+        self.looks = 0
 
     # ------------------------------------------------------------------ acting
     def _perceive(self, obs: Observations, pose: Pose2D) -> list[Detection]:
@@ -161,21 +183,47 @@ class ReVoLTAgent(FrontierAgent):
                 return np.array([view.x, view.y], dtype=np.float64)
         return np.asarray(nd.position, dtype=np.float64)[:2].copy()
 
-    def _settle_goal(self) -> None:
-        """Count the outcome of the node being left: an arrival or a failure."""
+    def _settle_goal(self, pose: Pose2D) -> None:
+        """Count the outcome of the node being left: an arrival or a failure; a promising
+        place reached gets a look-around (``look_value``)."""
         assert self.graph is not None
-        if self.goal_node is None or self.goal_node not in self.graph:
+        if self.goal_node is None:
             return
         st = self.controller.status
-        if st is ControlStatus.REACHED:
-            self.graph.mark_arrival(self.goal_node)
-        elif st is ControlStatus.FAILED:
+        near = self.goal is not None and float(np.linalg.norm(self.goal - pose.xy)) <= self.look_reach_m
+        if st is ControlStatus.REACHED or (self.goal_node not in self.graph and near):
+            if self.goal_node in self.graph:
+                self.graph.mark_arrival(self.goal_node)
+            self._maybe_look_around(pose)
+        elif st is ControlStatus.FAILED and self.goal_node in self.graph:
             self.graph.mark_failure(self.goal_node)
+
+    def _revisit(self, pose: Pose2D) -> int | None:
+        """With no frontier left (continuous mode: the house was mapped in earlier episodes; or a
+        target not detected on the first pass), let the reasoner pick among ``revisit_types``
+        (places not reached in this episode, by value): ``None`` when there is none."""
+        if not self.revisit_types or not hasattr(self.reasoner, "candidate_types"):
+            return None
+        own = self.reasoner.candidate_types
+        self.reasoner.candidate_types = self.revisit_types
+        try:
+            return self.reasoner.select(self.graph, pose.xy)
+        finally:
+            self.reasoner.candidate_types = own
+
+    def _maybe_look_around(self, pose: Pose2D) -> None:
+        if self.look_value is None or self.goal_omega is None or self.goal_omega < self.look_value:
+            return
+        if any(float(np.linalg.norm(pose.xy - p)) < self.look_radius_m for p in self._looks):
+            return
+        self._looks.append(pose.xy.copy())
+        self.turns_left = max(self.turns_left, self.look_turns)
+        self.looks += 1
 
     # The three hooks of FrontierAgent._explore: where to go, is the goal still valid, its cost.
     def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
         assert self.graph is not None
-        self._settle_goal()
+        self._settle_goal(pose)
         geodesic = getattr(self.reasoner, "distance", None) == "geodesic"
         if geodesic or self.ghost_source == "frontier":
             self._dist = self._distances(pose)
@@ -188,9 +236,12 @@ class ReVoLTAgent(FrontierAgent):
         if geodesic:
             self.reasoner.distance_fn = self._map_distances
         node = self.reasoner.select(self.graph, pose.xy)
-        if node is None:  # nothing in the topological graph yet: the geometric fallback
-            self.goal_node = None
-            return super()._choose_frontier(pose)
+        if node is None:  # no sub-goal in the graph: the frontier choice, else a place to revisit
+            point, cost = super()._choose_frontier(pose)
+            node = self._revisit(pose) if point is None else None
+            if node is None:
+                self.goal_node = None
+                return point, cost
         dec = getattr(self.reasoner, "last_decision", None)
         score = float(dec.score) if dec is not None and np.isfinite(dec.score) else 0.0
         point = self._goal_point(node, pose)
@@ -206,6 +257,7 @@ class ReVoLTAgent(FrontierAgent):
             self.frontier_goals = [self.goal]
             return self.goal, -self.goal_score
         self.goal_node, self.goal_score = node, score
+        self.goal_omega = self.graph.omega(node)
         self.frontier_goals = [point]
         return point, -score
 

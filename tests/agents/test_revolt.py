@@ -116,3 +116,33 @@ def test_black_ghosts_are_the_map_frontiers_and_distances_go_around_walls(sim):
     # a point straight behind the wall of the start room is much farther by path than by line
     behind = np.array([[pose.x, -0.6]]) if pose.y > 0 else np.array([[pose.x, 6.6]])
     assert ag._map_distances(behind)[0] > np.linalg.norm(behind[0] - pose.xy) + 0.5
+
+
+def test_a_promising_reached_subgoal_gets_one_look_around(sim):
+    from revolt.core import ControlStatus
+    from revolt.types import AgentContext, Pose2D
+
+    ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "lk")
+    ag = ReVoLTAgent(**COMPONENTS, look_value=0.6, look_turns=12, look_radius_m=1.5)
+    obs = sim.reset(ep)
+    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
+                          agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
+                          episode_id=ep.episode_id, scene_id=ep.scene_id))
+    for _ in range(14):  # the initial look-around (12 turns), then a sub-goal
+        obs = sim.step(ag.act(obs))
+    assert ag.turns_left == 0 and ag.goal_node is not None
+    pose = Pose2D.from_gps_compass(obs)
+
+    def reach(omega, where):
+        ag.goal_omega, ag.goal = omega, np.asarray(where, dtype=float)
+        ag.controller.status = ControlStatus.REACHED
+        ag.turns_left = 0
+        ag._settle_goal(Pose2D(where[0], where[1], 0.0))
+        return ag.turns_left
+
+    assert reach(0.3, pose.xy) == 0  # not promising: no look-around
+    assert reach(0.9, pose.xy) == 12 and ag.looks == 1
+    assert reach(0.9, pose.xy + [1.0, 0.0]) == 0  # one per place
+    assert reach(0.9, pose.xy + [2.0, 0.0]) == 12 and ag.looks == 2
+    ag.look_value = None
+    assert reach(1.0, pose.xy + [5.0, 0.0]) == 0

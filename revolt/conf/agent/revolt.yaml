@@ -14,6 +14,12 @@ ghosts: frontier            # black ghosts: frontier = the occupancy grid's fron
                             # Voronoi window's own open edges
 ghost_cost: path            # a ghost's distance: path = path length | frontier = the frontier
                             # baseline's cost (path - size bonus + turn cost); path measured better
+look_value: 0.5             # a reached sub-goal with ω >= this gets a look-around (free for SPL); null = never
+look_turns: 12              # turns of that look-around (12 x 30 deg = a full turn)
+look_radius_m: 1.5          # at most one look-around within this distance per episode, metres
+revisit_types: [clique, vertex]  # with no frontier left, the reasoner picks places not reached in this
+                            # episode among these (continuous mode: the house is mapped already);
+                            # [] = STOP then, as the frontier baseline
 graph:                      # TopoGraph keyword arguments (merge radii, governed cliques, ...)
   ghost_value: region       # ω of a black ghost: region = value of the objects of the region it opens
                             # from (its vertex's governed cliques; rollout when none) | rollout = the
