@@ -38,7 +38,7 @@ import revolt.reasoners  # noqa: F401
 from revolt.agents.frontier import FrontierAgent
 from revolt.core import ControlStatus
 from revolt.planners.graph_types import Ghost
-from revolt.reasoners.graph import NodeType, TopoGraph
+from revolt.reasoners.graph import LEVEL1_TYPES, NodeType, TopoGraph
 from revolt.registries import AGENTS, PLANNERS, PRIORS, REASONERS
 from revolt.types import AgentContext, Detection, Observations, Pose2D
 
@@ -125,6 +125,10 @@ class ReVoLTAgent(FrontierAgent):
             raise ValueError(f"agent revolt: ghost_cost must be 'frontier' or 'path'; got {ghost_cost!r}")
         self.ghost_cost = ghost_cost
         self._ghost_extra: dict[tuple[int, int], float] = {}
+        names = [t.value for t in LEVEL1_TYPES]
+        bad = [t for t in (revisit_types or ()) if t not in names]
+        if bad:
+            raise ValueError(f"agent revolt: revisit_types must be among {', '.join(names)}; got {bad[0]!r}")
         self.revisit_types = tuple(NodeType(t) for t in (revisit_types or ()))
         self.look_value = None if look_value is None else float(look_value)
         self.look_turns = int(look_turns)

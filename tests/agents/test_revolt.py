@@ -68,6 +68,15 @@ def test_continuous_mode_reuses_the_graph(sim):
     second = runner.run(ep2, 1, True)
     assert ag.graph is graph, "continuous mode keeps the topological graph"
     assert graph.objects("table"), "the last view of episode 1 (the target) was fused at the reset"
+    # with no frontier left the reasoner picks a place of the kept graph not reached in this
+    # episode (arrivals are cleared per episode), and gets its own candidate types back
+    from revolt.types import Pose2D
+
+    own = ag.reasoner.candidate_types
+    graph.clear_arrivals()
+    pick = ag._revisit(Pose2D(1.0, 3.0, 0.0))
+    assert pick is not None and graph.node(pick).type in (NodeType.VERTEX, NodeType.OBJECT, NodeType.CLIQUE)
+    assert ag.reasoner.candidate_types == own
     assert second["success"] == 1.0
     assert second["steps"] < first["steps"]
     # a new house resets it
@@ -146,3 +155,12 @@ def test_a_promising_reached_subgoal_gets_one_look_around(sim):
     assert reach(0.9, pose.xy + [2.0, 0.0]) == 12 and ag.looks == 2
     ag.look_value = None
     assert reach(1.0, pose.xy + [5.0, 0.0]) == 0
+
+
+def test_bad_agent_options_name_the_field_and_value():
+    with pytest.raises(ValueError, match="revisit_types must be among vertex, clique, black_ghost; got 'door'"):
+        ReVoLTAgent(**COMPONENTS, revisit_types=["clique", "door"])
+    with pytest.raises(ValueError, match="ghosts must be 'frontier' or 'planner'; got 'grid'"):
+        ReVoLTAgent(**COMPONENTS, ghosts="grid")
+    with pytest.raises(ValueError, match="ghost_cost must be 'frontier' or 'path'; got 'time'"):
+        ReVoLTAgent(**COMPONENTS, ghost_cost="time")
