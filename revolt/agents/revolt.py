@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -96,10 +97,10 @@ class ReVoLTAgent(FrontierAgent):
         distance: str | None = "geodesic",
         ghosts: str = "frontier",
         ghost_cost: str = "path",
-        look_value: float | None = None,
+        look_value: float | None = 0.5,
         look_turns: int = 12,
         look_radius_m: float = 1.5,
-        revisit_types: list[str] | None = None,
+        revisit_types: Sequence[str] | None = ("clique", "vertex"),
         **kwargs: Any,
     ) -> None:
         # the base class keeps its own occupancy grid (``grid`` keys) for the watchdog and the
