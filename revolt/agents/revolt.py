@@ -9,20 +9,24 @@ with its recovery, and the controller — and differs in the one thing the paper
 * Every step the frame is integrated into the ``planner``'s window (the paper's online
   Voronoi local graph; :class:`revolt.planners.voronoi.VoronoiPlanner` by default).
 * Whenever a new exploration goal is due (every ``replan_steps``, or when the controller
-  reached or failed the current one) the planner builds its local graph, the multi-layer
-  topological graph fuses it (:class:`revolt.reasoners.graph.TopoGraph`), and the
-  ``reasoner`` (UCT by default, with ω from the ``prior``) picks a node: a vertex, a black
-  ghost (an unexplored direction), or an object / clique, which is viewed from the
-  planner's next-best view. Its position is the controller's goal. The current node is
-  kept unless a new one's value beats it by ``switch_margin``; reaching a node counts an
-  arrival (``n_i``), failing counts a failure.
-* When the reasoner has no candidate left (e.g. before any local graph exists) the agent
-  falls back to the frontier choice on its own occupancy grid, so it never idles.
+  reached or failed the current one) the planner builds its local graph, its black ghosts
+  (unexplored directions) are replaced by the occupancy grid's frontier clusters
+  (``ghosts=frontier``), the multi-layer topological graph fuses it
+  (:class:`revolt.reasoners.graph.TopoGraph`), and the ``reasoner`` (UCT by default, with ω
+  from the ``prior`` and path lengths on the occupancy grid as ``L_dis``) picks a node of the
+  ``subgoal_types`` (black ghosts by default; cliques are viewed from the planner's next-best
+  view). Its position is the controller's goal. The current node is kept unless a new one's
+  value beats it by ``switch_margin``; reaching a node counts an arrival (``n_i``), failing
+  counts a failure; a reached node with ``ω >= look_value`` gets a look-around.
+* When the reasoner has no candidate left the agent falls back to the frontier choice on its
+  own occupancy grid, and with no frontier either to the places of the graph not reached in
+  this episode (``revisit_types``); only then does it STOP without a target.
 
-The occupancy grid the base class keeps (``grid`` keys) serves the watchdog and the
-fallback only; sub-goals come from the topological graph. In continuous mode
-(``reset(new_house=False)``) the topological graph, the map and the remembered objects are
-kept, so a target seen in an earlier episode of the house is driven to at once.
+The occupancy grid the base class keeps (``grid`` keys) serves the frontiers, the path
+lengths, the watchdog and the fallback. In continuous mode (``reset(new_house=False)``) the
+topological graph, the map and the remembered objects are kept, so a target seen in an
+earlier episode of the house is driven to at once. The choices and their measured effect:
+``docs/reasoner.md`` and ``docs/results.md``.
 """
 from __future__ import annotations
 
