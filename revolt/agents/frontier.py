@@ -329,9 +329,10 @@ class FrontierAgent(Agent):
         turn = abs(math.remainder(bearing - pose.yaw, 2 * math.pi))
         return d - self.size_weight * min(length_m, self.size_cap_m) + self.turn_weight_m * turn / math.pi
 
-    def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
-        """``(goal point, cost J)`` of the best frontier, or ``(None, inf)``."""
-        points = self._frontier_points(pose)
+    def _choose_frontier(self, pose: Pose2D, dist: np.ndarray | None = None) -> tuple[np.ndarray | None, float]:
+        """``(goal point, cost J)`` of the best frontier, or ``(None, inf)`` (``dist``: this
+        step's path distances if already computed)."""
+        points = self._frontier_points(pose, dist)
         self.frontier_goals = [p for p, _, _ in points]
         best, best_j = None, math.inf
         for point, d, length in points:

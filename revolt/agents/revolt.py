@@ -230,11 +230,12 @@ class ReVoLTAgent(FrontierAgent):
         self.looks += 1
 
     # The three hooks of FrontierAgent._explore: where to go, is the goal still valid, its cost.
-    def _choose_frontier(self, pose: Pose2D) -> tuple[np.ndarray | None, float]:
+    def _choose_frontier(self, pose: Pose2D, dist: np.ndarray | None = None) -> tuple[np.ndarray | None, float]:
         assert self.graph is not None
         self._settle_goal(pose)
         geodesic = getattr(self.reasoner, "distance", None) == "geodesic"
-        if geodesic or self.ghost_source == "frontier":
+        fresh = geodesic or self.ghost_source == "frontier"
+        if fresh:
             self._dist = self._distances(pose)
         local = self._local_graph()
         if self.ghost_source == "frontier":
@@ -246,7 +247,7 @@ class ReVoLTAgent(FrontierAgent):
             self.reasoner.distance_fn = self._map_distances
         node = self.reasoner.select(self.graph, pose.xy)
         if node is None:  # no sub-goal in the graph: the frontier choice, else a place to revisit
-            point, cost = super()._choose_frontier(pose)
+            point, cost = super()._choose_frontier(pose, self._dist if fresh else None)
             node = self._revisit(pose) if point is None else None
             if node is None:
                 self.goal_node = None
