@@ -120,16 +120,17 @@ def category_table(houses: list[Any], categories: list[str] | None = None) -> di
     return {lab: {c: holding.get(lab, {}).get(c, 0) / n for c in sorted(cats)} for lab, n in sorted(rooms.items())}
 
 
-def load_category_table(data_dir: str, cache_dir: str, split: str, houses: int, episodes_per_house: int,
+def load_category_table(data_dir: str, cache_dir: str, split: str, houses: int | None, episodes_per_house: int,
                         grammar: str) -> dict[str, dict[str, float]]:
     """The category table of a split's houses (generated on first use, as ``revolt-eval``
     would), cached as ``<cache_dir>/category_oracle/<split>_<manifest digest>.json``."""
     import hashlib
 
-    from revolt.scenes.dataset import ensure_split
+    from revolt.scenes.dataset import ensure_split, split_houses
     from revolt.scenes.house import House
 
-    path = ensure_split(Path(data_dir).expanduser(), split, int(houses), int(episodes_per_house), grammar=grammar)
+    path = ensure_split(Path(data_dir).expanduser(), split, split_houses(split, houses), int(episodes_per_house),
+                        grammar=grammar)
     folder = Path(path).parent
     manifest = (folder / "manifest.json").read_bytes() if (folder / "manifest.json").is_file() else b""
     digest = hashlib.sha256(manifest).hexdigest()[:16]

@@ -1,6 +1,6 @@
 # revolt-eval — evaluate an agent on ObjectNav episodes (the main job).
 #   revolt-eval                                  ReVoLT on `episodes` val episodes of prochouse
-#   revolt-eval agent=frontier split=test episodes=200
+#   revolt-eval agent=frontier split=test episodes=300
 #   revolt-eval -m reasoner=uct,greedy,random    a sweep, one run dir per job
 # One line per config group; each picks a file in conf/<group>/ (or a plugin's conf/).
 defaults:
@@ -47,6 +47,6 @@ eval:
 
 # How a named split is generated on first use (cached under paths.data_dir/<split>).
 dataset:
-  houses: 20                # houses in the split
+  houses: null              # houses in the split; null = 40 for test (400 episodes), 20 for the others
   episodes_per_house: 10    # ObjectNav episodes per house
   new_split: false          # allow generating a split of another name than train | val | test

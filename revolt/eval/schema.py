@@ -126,7 +126,7 @@ EVAL_KEYS: tuple[Key, ...] = (
 
 #: Keys of the ``dataset:`` block.
 DATASET_KEYS: tuple[Key, ...] = (
-    Key("houses", _int(1)),
+    Key("houses", _int(1), nullable=True),
     Key("episodes_per_house", _int(1)),
     Key("new_split", _bool),
 )

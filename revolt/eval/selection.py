@@ -93,7 +93,7 @@ def _episode_file(cfg: Any, readers: Any = None) -> tuple[Path, Path | None]:
         if hd is not None and not hd.is_dir():
             raise InputError("no such directory", field="houses_dir", value=str(hd))
         return p, hd
-    from revolt.scenes.dataset import SPLIT_SEEDS, ensure_split
+    from revolt.scenes.dataset import SPLIT_SEEDS, ensure_split, split_houses
 
     ds = cfg.get("dataset") or {}
     sim = cfg.get("simulator") or {}
@@ -107,7 +107,7 @@ def _episode_file(cfg: Any, readers: Any = None) -> tuple[Path, Path | None]:
             + f". To generate a new split of that name, add dataset.new_split=true (or run revolt-dataset split={split}); "
             "or give an episode file with episodes_path=FILE", field="split", value=split)
     path = ensure_split(
-        data_dir, split, int(ds.get("houses", 20)), int(ds.get("episodes_per_house", 10)),
+        data_dir, split, split_houses(split, ds.get("houses")), int(ds.get("episodes_per_house", 10)),
         grammar=ds.get("grammar") or sim.get("grammar", "default"),
         grid_resolution_m=float(sim.get("grid_resolution_m", 0.05)),
         agent_radius_m=float(sim.get("agent_radius_m", 0.18)),

@@ -46,6 +46,21 @@ log = logging.getLogger(__name__)
 SPLIT_SEEDS: dict[str, int] = {"train": 1_000_000, "val": 2_000_000, "test": 3_000_000}
 #: Houses a named split may hold before its seeds would reach the next split's.
 MAX_NAMED_SPLIT_HOUSES = 1_000_000
+
+#: Houses a split has when the config leaves ``dataset.houses`` null: the test split is
+#: twice the others (40 houses × 10 episodes = 400 episodes, so that a results table can use
+#: >= 300 test episodes; house i is the same house whatever the count, so the first 200
+#: test episodes are those of a 20-house split).
+SPLIT_HOUSES: dict[str, int] = {"test": 40}
+DEFAULT_SPLIT_HOUSES = 20
+
+
+def split_houses(split: str, houses: int | None = None) -> int:
+    """The number of houses of ``split``: ``houses`` if given, else :data:`SPLIT_HOUSES`
+    (``DEFAULT_SPLIT_HOUSES`` for every other split)."""
+    if houses is not None:
+        return int(houses)
+    return SPLIT_HOUSES.get(str(split), DEFAULT_SPLIT_HOUSES)
 #: Bumped when the files a split holds change meaning (a new manifest is then written).
 DATASET_VERSION = 1
 

@@ -82,3 +82,11 @@ def test_toy_house_is_valid_json():
     h = toy_house(3)
     assert House.from_dict(h.to_dict()).to_dict() == h.to_dict()
     assert len(h.regions) == 3 and len(h.doors) == 2
+
+
+def test_split_houses_defaults_test_is_larger():
+    from revolt.scenes.dataset import DEFAULT_SPLIT_HOUSES, split_houses
+
+    assert split_houses("test") == 40
+    assert split_houses("val") == split_houses("train") == split_houses("mine") == DEFAULT_SPLIT_HOUSES == 20
+    assert split_houses("test", 3) == 3

@@ -7,7 +7,7 @@ defaults:
 
 task_name: baselines
 split: test
-episodes: 200
+episodes: 300                # of the 400 test episodes (dataset.houses null = 40 test houses)
 seed: 0
 eval:
   mode: independent

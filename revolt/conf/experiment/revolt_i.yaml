@@ -11,7 +11,7 @@ defaults:
 
 task_name: revolt_i
 split: test
-episodes: 200
+episodes: 300                # of the 400 test episodes (dataset.houses null = 40 test houses)
 seed: 0
 eval:
   mode: independent
