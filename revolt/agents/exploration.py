@@ -131,7 +131,8 @@ class GraphExploration(ExplorationStrategy):
     def __init__(self, planner: Planner, reasoner: Reasoner, prior: Prior | None, fallback: FrontierExploration, *,
                  graph_kwargs: dict[str, Any], switch_margin: float, subgoal_types: Sequence[str] | None,
                  geodesic: bool, ghosts: str, ghost_cost: str, look_value: float | None, look_turns: int,
-                 look_radius_m: float, revisit_types: Sequence[NodeType]) -> None:
+                 look_radius_m: float, revisit_types: Sequence[NodeType],
+                 frontier_value: FrontierValueProvider | None = None) -> None:
         self.planner = planner
         self.reasoner = reasoner
         self.prior = prior
@@ -146,6 +147,9 @@ class GraphExploration(ExplorationStrategy):
         self.look_turns = int(look_turns)
         self.look_radius_m = float(look_radius_m)
         self.revisit_types = [t.value for t in revisit_types]
+        #: ``graph.ghost_value=frontier``: the per-frontier value :math:`P_f` given to each black ghost as its ω
+        self.frontier_value = frontier_value
+        self._frontiers: list[FrontierPoint] = []
         self._ghost_extra: dict[tuple[int, int], float] = {}
         self._seed: int | None = None
         self.graph: TopoGraph | None = None
@@ -171,6 +175,8 @@ class GraphExploration(ExplorationStrategy):
     def reset(self, context: AgentContext, new_house: bool) -> None:
         keep = not new_house and self.graph is not None
         self.fallback.reset(context, new_house)
+        if self.frontier_value is not None:
+            self.frontier_value.reset(context)
         self.reasoner.reset(context.target, self.prior, seed=self._seed)
         if keep:
             assert self.graph is not None
@@ -246,6 +252,8 @@ class GraphExploration(ExplorationStrategy):
         self.graph.update(local, pose, core.steps_total)
         if self.ghost_source == "frontier":
             self._drop_stale_ghosts(local.ghosts)
+            if self.frontier_value is not None:
+                self._value_ghosts()
         dec = self.reasoner.select(self.graph, pose.xy, candidate_types=self.subgoal_types,
                                    distance_fn=self._map_distances if self.geodesic else None)
         if dec is None:  # no sub-goal in the graph: the frontier choice, else a place to revisit
@@ -280,12 +288,32 @@ class GraphExploration(ExplorationStrategy):
         self._ghost_extra = {}
         V = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
         out: list[Ghost] = []
-        for f in self.core.frontier_points(pose, self.core.dist):
+        self._frontiers = self.core.frontier_points(pose, self.core.dist)
+        for f in self._frontiers:
             v = int(np.argmin(np.sum((V - f.point) ** 2, axis=1))) if len(V) else -1
             out.append(Ghost(position=np.asarray(f.point, dtype=np.float64), vertex=v))
             if self.ghost_cost == "frontier":  # the frontier baseline's cost J, less the path length
                 self._ghost_extra[_key(f.point)] = self.fallback.cost(pose, f) - f.distance_m
         return out
+
+    def _value_ghosts(self) -> None:
+        """``graph.ghost_value=frontier``: each black ghost's ω is the :math:`P_f` of the frontier
+        cluster it stands at (after :meth:`_drop_stale_ghosts` every ghost is at one), from the
+        agent's own detections and occupancy grid (:class:`~revolt.priors.frontier_value.PriorFrontierValue`)."""
+        assert self.graph is not None and self.frontier_value is not None
+        gids = self.graph.ids(NodeType.BLACK_GHOST)
+        values: dict[int, float] = {}
+        if gids and self._frontiers:
+            xy = np.array([f.point for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
+            dirs = np.array([f.direction for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
+            p = np.asarray(self.frontier_value.value(xy, dirs), dtype=np.float64).reshape(-1)
+            p = np.clip(np.where(np.isfinite(p), p, 0.0), 0.0, 1.0)
+            by_key = {_key(q): float(v) for q, v in zip(xy, p)}
+            for gid in gids:
+                v = by_key.get(_key(self.graph.node(gid).position))
+                if v is not None:
+                    values[gid] = v
+        self.graph.set_ghost_values(values)
 
     def _drop_stale_ghosts(self, current: list[Ghost]) -> None:
         """Remove the black ghosts that are no longer at a frontier (the area was seen)."""

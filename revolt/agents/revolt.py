@@ -43,6 +43,7 @@ from revolt.agents.navigation import CoreState, NavigationCore, core_options
 from revolt.core import Agent
 from revolt.errors import ConfigError
 from revolt.planners.grid import GridPlanner
+from revolt.priors.frontier_value import PriorFrontierValue
 from revolt.topograph import LEVEL1_TYPES, NodeType, TopoGraph
 from revolt.registries import AGENTS, PLANNERS, PRIORS, REASONERS
 from revolt.types import AgentContext, Observations
@@ -83,6 +84,11 @@ class ReVoLTAgent(CoreState, Agent):
             ``None``: never.
         revisit_types: node types the reasoner picks from when no black ghost and no frontier
             is left (e.g. ``[clique, vertex]``); empty: STOP then, as the frontier baseline.
+        frontier_value: with ``graph.ghost_value: frontier``, the keyword arguments of
+            :class:`~revolt.priors.frontier_value.PriorFrontierValue` (``beyond_radius_m``,
+            ``around_radius_m``, ``door_width_m``, ``open_new_region``) that values each black
+            ghost by the :math:`P_f` of its frontier, from this agent's remembered objects and
+            occupancy grid (needs ``ghosts=frontier`` and a prior).
         grid: keyword arguments of the agent's own grid planner (its occupancy grid).
         size_weight, size_cap_m, turn_weight_m: the fallback frontier choice's cost terms
             (as ``agent=frontier``; also ``ghost_cost=frontier``).
@@ -113,6 +119,7 @@ class ReVoLTAgent(CoreState, Agent):
         look_turns: int = 12,
         look_radius_m: float = 1.5,
         revisit_types: Sequence[str] | None = ("clique", "vertex"),
+        frontier_value: dict[str, Any] | None = None,
         grid: dict[str, Any] | None = None,
         size_weight: float = 0.5,
         size_cap_m: float = 3.0,
@@ -155,15 +162,29 @@ class ReVoLTAgent(CoreState, Agent):
         self.planner = PLANNERS.build(dict(planner))            # the paper's local graph
         self.reasoner = REASONERS.build(dict(reasoner), seed=self.seed_value)
         self.prior = PRIORS.build(dict(prior)) if prior else None
+        self.frontier_value: PriorFrontierValue | None = None
+        if dict(graph or {}).get("ghost_value") == "frontier":
+            if ghosts != "frontier":
+                raise ConfigError("graph.ghost_value=frontier needs agent.ghosts=frontier (one ghost per frontier)",
+                                  field="agent.ghosts", value=ghosts)
+            if self.prior is None:
+                raise ConfigError("graph.ghost_value=frontier needs a prior (e.g. prior=revolt)", field="prior",
+                                  value=prior)
+            try:
+                self.frontier_value = PriorFrontierValue(self.prior, **dict(frontier_value or {}))
+            except TypeError as e:
+                raise ConfigError(f"unknown key ({e})", field="agent.frontier_value", value=frontier_value) from e
         self.exploration = GraphExploration(
             self.planner, self.reasoner, self.prior, FrontierExploration(size_weight, size_cap_m, turn_weight_m),
             graph_kwargs=dict(graph or {}), switch_margin=switch_margin,
             subgoal_types=None if subgoal_types is None else list(subgoal_types),
             geodesic=distance == "geodesic", ghosts=ghosts, ghost_cost=ghost_cost, look_value=look_value,
             look_turns=look_turns, look_radius_m=look_radius_m,
-            revisit_types=tuple(NodeType(t) for t in (revisit_types or ())))
+            revisit_types=tuple(NodeType(t) for t in (revisit_types or ())), frontier_value=self.frontier_value)
         self.core = NavigationCore(self.detector, self.controller, self.grid_planner, self.exploration,
                                    name=self.name, **core_options(locals()))
+        if self.frontier_value is not None:
+            self.frontier_value.attach(objects=lambda: self.core.objects, grid=lambda: self.core.grid)
 
     # ------------------------------------------------------------------ the Agent contract
     def seed(self, seed: int) -> None:

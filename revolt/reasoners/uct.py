@@ -23,6 +23,7 @@ from revolt.registries import REASONERS
 DISTANCE_MODES = ("euclidean", "graph", "geodesic")
 BONUS_MODES = ("ucb", "threshold")
 SELECTION_MODES = ("additive", "expected_cost")
+GHOST_VISIT_MODES = ("own", "branch")
 
 
 def _check_number(kind: str, name: str, v: Any, lo: float = 0.0, strict: bool = False) -> float:
@@ -308,6 +309,15 @@ class UCTReasoner(GraphReasoner):
       search cost instead of a sum, :math:`V = \\bar\\omega_i\\, d_0 / (d(x, i) + d_0) + c_1\\,
       \\mathrm{bonus}` (maximising :math:`\\bar\\omega_i / (d(x, i) + d_0)`, the probability of
       finding the target per metre; ``c2`` is not used); the bonus is unchanged.
+    * ``ghost_visits="branch"``: a black ghost vanishes when reached, so its own ``n`` is
+      always 0 and with ghosts as the only sub-goals the bonus would be one constant. In
+      this mode a ghost ``g`` hung on vertex ``v`` (its tree parent, the place it opens
+      from) with parent vertex ``u`` takes the counts of the branch it opens from:
+      :math:`n_g = N_v` (arrivals at ``v`` and below it, plus the arrivals at explored ghosts
+      of that subtree) and :math:`N_g = N_u` (``N_v`` when ``v`` is the root): the bonus
+      :math:`\\sqrt{\\ln N_u / N_v}` of UCT's choice of child ``v`` under ``u``. A ghost of a
+      branch never visited (``N_v = 0``) gets ``unvisited_bonus``. ``own`` (paper, default):
+      the ghost's own counts.
     * ``bonus="threshold"`` (the "w/o bonus" ablation): the bonus term is dropped and a
       node reached ``max_arrivals`` times (default 2) is no longer selected (selecting
       it again would reach it more than twice).
@@ -327,6 +337,8 @@ class UCTReasoner(GraphReasoner):
         include_self: mean over the node and its descendants instead of descendants only.
         selection: ``additive`` (paper: mean + bonus − c2 L_dis) or ``expected_cost``
             (mean · d_0 / (d + d_0) + bonus; see above).
+        ghost_visits: ``own`` (paper) or ``branch`` (a ghost counts the branch it opens
+            from; see above).
         distance, candidate_types, reached_radius_m, max_failures, empty_value, seed,
             switch_margin: see :class:`GraphReasoner` (scores compared: ``V``).
     """
@@ -343,6 +355,7 @@ class UCTReasoner(GraphReasoner):
         max_arrivals: int = 2,
         include_self: bool = False,
         selection: str = "additive",
+        ghost_visits: str = "own",
         distance: str = "euclidean",
         reached_radius_m: float = 0.5,
         max_failures: int = 2,
@@ -366,11 +379,29 @@ class UCTReasoner(GraphReasoner):
             raise ValueError(f"reasoner uct: include_self must be true or false; got {include_self!r}")
         self.include_self = include_self
         self.selection = _check_choice(self.kind, "selection", selection, SELECTION_MODES)
+        self.ghost_visits = _check_choice(self.kind, "ghost_visits", ghost_visits, GHOST_VISIT_MODES)
 
     def _eligible(self, st: TreeStats, rows: np.ndarray) -> np.ndarray:
         if self.bonus != "threshold":
             return np.ones(len(rows), dtype=bool)
         return st.n[rows] < self.max_arrivals
+
+    def visit_counts(self, graph: TopoGraph, st: TreeStats, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(n_i, N_i)`` of the rows as the bonus uses them (``ghost_visits``, class docstring)."""
+        n = st.n[rows].astype(np.float64)
+        N = st.arrivals[rows].astype(np.float64)
+        if self.ghost_visits == "branch":
+            ghost = TYPE_CODE[NodeType.BLACK_GHOST]
+            for k in np.nonzero(st.type_code[rows] == ghost)[0]:
+                v = graph.node(int(st.ids[rows[k]])).parent
+                kv = st.index.get(v)
+                if kv is None:
+                    continue
+                u = graph.node(v).parent
+                ku = st.index.get(u) if u >= 0 else None
+                n[k] = float(st.arrivals[kv])
+                N[k] = float(st.arrivals[ku if ku is not None else kv])
+        return n, N
 
     def _terms(self, graph: TopoGraph, st: TreeStats, rows: np.ndarray, pos: np.ndarray) -> dict[str, np.ndarray]:
         S, K, own = st.value_sum[rows], st.evidence[rows], st.own_value[rows]
@@ -381,8 +412,7 @@ class UCTReasoner(GraphReasoner):
         else:
             Sd, Kd = S - own0, K - known.astype(np.int64)
             mean = np.where(Kd > 0, Sd / np.maximum(Kd, 1), own0)
-        n = st.n[rows].astype(np.float64)
-        N = st.arrivals[rows].astype(np.float64)
+        n, N = self.visit_counts(graph, st, rows)
         if self.bonus == "ucb":
             bonus = np.where(n > 0, np.sqrt(np.log(np.maximum(N, 1.0)) / np.maximum(n, 1.0)), self.unvisited_bonus)
         else:

@@ -15,7 +15,7 @@ log = logging.getLogger(__name__)
 
 
 #: how a black ghost's ω is computed (:meth:`TopoGraph._compute_omega`)
-GHOST_VALUES = ("rollout", "region", "mean")
+GHOST_VALUES = ("rollout", "region", "mean", "frontier")
 
 
 class NodeType(str, Enum):

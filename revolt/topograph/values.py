@@ -49,6 +49,39 @@ class ValuesMixin:
                 self._version += 1
         self._dirty.clear()
 
+    # ------------------------------------------------------------------ per-frontier ω of black ghosts
+    @property
+    def ghost_values(self) -> dict[int, float]:
+        """The per-ghost values set by :meth:`set_ghost_values` (``ghost_value="frontier"``)."""
+        d = self.__dict__.get("_ghost_pf")
+        if d is None:
+            d = self.__dict__["_ghost_pf"] = {}
+        return d
+
+    def set_ghost_values(self, values: dict[int, float]) -> None:
+        """Give black ghosts their own ω (``ghost_value="frontier"``: the caller's per-frontier
+        value :math:`P_f`, e.g. :class:`revolt.priors.frontier_value.PriorFrontierValue`).
+
+        ``values`` maps ghost ids to values in ``[0, 1]`` and replaces the previous mapping
+        (ghosts left out fall back to the ``region`` value); a ghost whose value changed is
+        re-valued at the next :meth:`refresh_values`. Other ``ghost_value`` modes ignore it.
+        """
+        old = self.ghost_values
+        new: dict[int, float] = {}
+        for gid, v in values.items():
+            nd = self._nodes.get(int(gid))
+            if nd is None or nd.type is not NodeType.BLACK_GHOST:
+                raise ValueError(f"TopoGraph.set_ghost_values: node {gid} is not a black ghost of the graph")
+            v = float(v)
+            if not 0.0 <= v <= 1.0:
+                raise ValueError(f"TopoGraph.set_ghost_values: the value of ghost {gid} must be in [0, 1]; got {v!r}")
+            new[int(gid)] = v
+        if self.ghost_value == "frontier":
+            for gid in set(old) | set(new):
+                if old.get(gid) != new.get(gid) and gid in self._nodes:
+                    self._dirty.add(gid)
+        self.__dict__["_ghost_pf"] = new
+
     @property
     def valued(self) -> bool:
         """Whether :meth:`refresh_values` was called (a prior and target are set)."""
@@ -105,10 +138,14 @@ class ValuesMixin:
         if nd.type is NodeType.VERTEX:
             return self._set_value(self._known(self._nodes[o].category for o in self._vertex_objects(nd)))
         if nd.type is NodeType.BLACK_GHOST:
+            if self.ghost_value == "frontier":
+                pf = self.ghost_values.get(nd.id)
+                if pf is not None:
+                    return pf
             seq = self.region_sequence(nd.id)
             key = tuple(r for r in seq if r)
             here = self._set_value(seq[-1]) if self.ghost_value != "rollout" and seq and seq[-1] else None
-            if here is not None and self.ghost_value == "region":
+            if here is not None and self.ghost_value in ("region", "frontier"):
                 return here
             v = self._memo_rollout.get(key)
             if v is None:

@@ -13,6 +13,9 @@ unvisited_bonus: 100.0    # bonus factor of a node never reached (n_i = 0): such
 max_arrivals: 2           # threshold mode only: a node reached this often is no longer selected
 selection: additive       # additive (paper: mean + bonus - c2 L_dis) | expected_cost (mean * d0/(d + d0) + bonus:
                           # the target probability per metre; c2 unused), docs/reasoner.md
+ghost_visits: own         # n_i, N_i of a black ghost: own (paper; a ghost vanishes when reached, so n = 0 and
+                          # the bonus is unvisited_bonus for every ghost) | branch = the counts of the branch it
+                          # opens from, n = N_v of its vertex v, N = N_u of v's parent u (docs/reasoner.md)
 include_self: false       # false: mean over descendants (paper; a leaf uses its own ω); true: node + descendants
 empty_value: null         # ω of a clique/vertex without objects; null = no evidence (left out of the means)
 candidate_types: [vertex, clique, black_ghost]  # node types that can be vertex/clique-level sub-goals
