@@ -179,6 +179,8 @@ class PriorFrontierValue(FrontierValueProvider):
         self._ptl: np.ndarray | None = None
         #: the last call's evidence per frontier (tests, overlays): (around, beyond, door, P_f)
         self.last: list[tuple[tuple[str, ...], tuple[str, ...], bool, float]] = []
+        #: P_f per evidence ``(A_f, B_f, door)`` for the current target (the prior is deterministic)
+        self._memo: dict[tuple[tuple[str, ...], tuple[str, ...], bool], float] = {}
 
     def attach(self, objects: Callable[[], Any], grid: Callable[[], Any]) -> None:
         self._objects, self._grid = objects, grid
@@ -188,6 +190,7 @@ class PriorFrontierValue(FrontierValueProvider):
         self.target = context.target
         self._ptl = target_given_label(self.prior, context.target)
         self.last = []
+        self._memo = {}
 
     def evidence(self, point: np.ndarray, direction: np.ndarray, objs: Sequence[tuple[str, np.ndarray]]
                  ) -> tuple[list[str], list[str]]:
@@ -215,7 +218,11 @@ class PriorFrontierValue(FrontierValueProvider):
                                        np.asarray(directions_xy, dtype=np.float64).reshape(-1, 2))):
             around, beyond = self.evidence(p, d, objs)
             door = occ is not None and door_gap(occ, grid.world_to_cell, grid.resolution_m, p, d, self.door_width_m)
-            pi = 1.0 if door else self.open_new_region
-            out[i] = frontier_value(self.prior, self.target, around, beyond, pi, self._ptl)
-            self.last.append((tuple(sorted(set(around))), tuple(sorted(set(beyond))), bool(door), float(out[i])))
+            key = (tuple(sorted(set(around))), tuple(sorted(set(beyond))), bool(door))
+            v = self._memo.get(key)
+            if v is None:
+                pi = 1.0 if door else self.open_new_region
+                v = self._memo[key] = frontier_value(self.prior, self.target, around, beyond, pi, self._ptl)
+            out[i] = v
+            self.last.append((*key, float(v)))
         return out
