@@ -66,8 +66,13 @@ def test_each_black_ghost_gets_the_p_f_of_its_frontier(sim):
         assert ag.reasoner.terms(g, gid, pose.xy)["mean"] == pytest.approx(v)
 
 
-def test_the_default_keeps_the_region_value_and_bad_combinations_are_config_errors():
-    assert revolt_agent().frontier_value is None
+def test_shipped_revolt_i_and_ablations_value_ghosts_by_p_f_and_bad_combinations_are_config_errors():
+    for overrides in (("experiment=revolt_i",), ("experiment=revolt_c",), ("experiment=revolt_i_small",),
+                      ("ablation=no_bonus",), ("experiment=ablation", "ablation=no_priors")):
+        ag = agent_from_yaml(overrides)
+        assert isinstance(ag.frontier_value, PriorFrontierValue), overrides
+        assert ag.exploration.graph_kwargs["ghost_value"] == "frontier"
+    assert revolt_agent().frontier_value is None  # agent=revolt alone: TopoGraph's default, region
     with pytest.raises(ConfigError, match="agent.ghosts"):
         revolt_agent(graph={"ghost_value": "frontier"}, ghosts="planner")
     with pytest.raises(ConfigError, match="agent.frontier_value"):

@@ -3,3 +3,8 @@
 defaults:
   - override /prior: revolt
   - override /reasoner: uct_no_bonus
+
+# the shipped ReVoLT-i ghost value (experiment=revolt_i): each black ghost's ω = P_f of its frontier
+agent:
+  graph:
+    ghost_value: frontier

@@ -23,11 +23,11 @@ revisit_types: [clique, vertex]  # with no frontier left, the reasoner picks pla
                             # episode among these (continuous mode: the house is mapped already);
                             # [] = STOP then, as the frontier baseline
 graph:                      # TopoGraph keyword arguments (merge radii, governed cliques, ...)
-  ghost_value: region       # ω of a black ghost: region = value of the objects of the region it opens
+  ghost_value: region       # ω of a black ghost: frontier = P_f of the ghost's own frontier (frontier_value
+                            # below; region where a ghost has none; experiment=revolt_i and the ablation
+                            # presets ship it, docs/reasoner.md) | region = value of the objects of the region it opens
                             # from (its vertex's governed cliques; rollout when none) | rollout = the
-                            # c-GraphRNN rollout of the tree path's regions (paper) | mean = both |
-                            # frontier = P_f of the ghost's own frontier (frontier_value below;
-                            # region where a ghost has none), docs/reasoner.md
+                            # c-GraphRNN rollout of the tree path's regions (paper) | mean = both
 frontier_value: null        # ghost_value=frontier: PriorFrontierValue keyword arguments (beyond_radius_m,
                             # around_radius_m, door_width_m, open_new_region); null = its defaults
                             # (3.0, 3.0, 1.4, 0.3: agent=semantic_frontier's)

@@ -13,6 +13,9 @@ episodes: 200
 seed: 0
 eval:
   mode: independent
+agent:
+  graph:
+    ghost_value: frontier   # as experiment=revolt_i (each ablation= preset sets it too)
 hydra:
   sweeper:
     params:

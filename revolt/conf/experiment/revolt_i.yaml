@@ -15,3 +15,6 @@ episodes: 200
 seed: 0
 eval:
   mode: independent
+agent:
+  graph:
+    ghost_value: frontier   # each black ghost's ω = P_f of its own frontier (chosen on val, docs/reasoner.md)
