@@ -13,6 +13,9 @@ episodes: 300                # of the 400 test episodes (dataset.houses null = 4
 seed: 0
 eval:
   mode: independent
+agent:
+  graph:
+    ghost_value: frontier   # as experiment=revolt_i (each ablation= preset sets it too)
 hydra:
   sweeper:
     params:
