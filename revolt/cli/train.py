@@ -6,6 +6,7 @@ Examples::
     revolt-train nets=[object]                    # one network
     revolt-train mode=eval checkpoint=PATH data.test_dir=DIR
     revolt-train task=ppo rl.steps=200000         # the end-to-end PPO baseline (docs/learned.md)
+    revolt-train task=frontier_head               # the frontier-value head (docs/priors.md)
 """
 from __future__ import annotations
 
@@ -22,10 +23,14 @@ def main(cfg: DictConfig) -> dict:
         from revolt.rl.train import run_from_config as run_ppo
 
         return run_ppo(cfg)
+    if task == "frontier_head":
+        from revolt.priors.frontier_task import run_from_config as run_head
+
+        return run_head(cfg)
     if task != "priors":
         from revolt.errors import ConfigError
 
-        raise ConfigError("must be priors or ppo", field="task", value=task)
+        raise ConfigError("must be priors, ppo or frontier_head", field="task", value=task)
     from revolt.priors.train import run_from_config
 
     return run_from_config(cfg)

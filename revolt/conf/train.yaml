@@ -4,6 +4,8 @@
 #   revolt-train data.houses_dir=DIR                     learn from house files (ours *.json, Matterport3D *.house)
 #   revolt-train mode=eval checkpoint=PATH data.test_dir=DIR   metrics.json of a checkpoint, no training
 #   revolt-train task=ppo rl.steps=200000                  the end-to-end PPO baseline instead (rl: conf/rl/ppo.yaml, docs/learned.md)
+#   revolt-train task=frontier_head                        the frontier-value head (the frontier block; docs/priors.md)
+#   revolt-train task=frontier_head mode=eval              its held-out table for frontier.head (null = shipped)
 # Writes into the run dir: revolt_priors.pt, metrics.json, losses.csv, tb/ (TensorBoard).
 # This file is the one source of revolt-train's defaults (revolt.priors.train reads it for callers
 # that pass a partial dict too); a key it does not have is an error naming the key and close matches.
@@ -14,7 +16,7 @@ defaults:
   - rl: ppo                 # task=ppo's settings (the rl block)
 
 task_name: train
-task: priors                # priors (the relation priors, the blocks below) | ppo (the PPO baseline, the rl block)
+task: priors                # priors (the relation priors, the blocks below) | ppo (the PPO baseline, the rl block) | frontier_head (the frontier block)
 nets: [object, region, rollout]   # networks to train; the others come from `checkpoint`
 mode: train                 # train | eval (metrics of `checkpoint` on the test houses only)
 checkpoint: ${paths.checkpoint}   # eval: the checkpoint scored; train with a subset of nets: the rest; null = shipped
@@ -79,3 +81,27 @@ trainer:
   threads: 1                # torch CPU threads (1 is fastest for these small nets on a shared machine)
   progress: true            # tqdm progress bars
   max_minutes: null         # stop every net's training after this wall time (null = no limit)
+
+frontier:                   # task=frontier_head (revolt/priors/frontier_head.py): P(target beyond f | E_f) and the next label
+  houses:                   # generated houses (data.grammar, seeds data.seeds) of the simulated partial observations
+    train: 300              # training houses (a tenth of them, by index, for early stopping)
+    val: 100                # held-out val houses: the metrics (frontier_metrics.json)
+  sampling:                 # revolt/priors/frontier_data.py
+    snapshots: 16           # exploration snapshots per house
+    max_revealed: 4         # at most this many regions revealed by a snapshot's walk over the doors
+    keep_min: 0.4           # each revealed object detected with p ~ U(keep_min, 1) per snapshot
+    glimpse_max: 0.6        # each object beyond a frontier (within beyond_radius_m) glimpsed with p ~ U(0, glimpse_max)
+    open_frontiers: 2       # non-door frontiers per snapshot, inside the region the walk ended in
+    beyond_radius_m: 3.0    # B_f radius, metres (agent=semantic_frontier's beyond_radius_m)
+    around_radius_m: 3.0    # A_f radius, metres (its around_radius_m)
+    lookahead_m: 0.5        # the room a frontier leads into holds p_f + lookahead_m d_f (the ceiling agents' rule)
+  hidden: 64                # MLP hidden size (two layers)
+  epochs: 60                # at most this many epochs (early stopping on the held-out training houses)
+  lr: 0.005                 # Adam learning rate
+  batch: 256                # frontiers per batch
+  patience: 6               # epochs without val-loss gain before stopping
+  label_weight: 1.0         # weight of the next-label cross-entropy beside the target BCE
+  max_minutes: null         # stop training after this wall time (null = no limit)
+  open_new_region: 0.3      # the baselines' pi_f at a frontier that is no door gap (agent=semantic_frontier's)
+  targets: objectnav        # categories scored: objectnav (the 21 episode targets) | all
+  head: null                # mode=eval: the head checkpoint scored (null = the shipped revolt/assets/priors/frontier_head.pt)
