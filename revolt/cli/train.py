@@ -23,6 +23,10 @@ def main(cfg: DictConfig) -> dict:
         from revolt.rl.train import run_from_config as run_ppo
 
         return run_ppo(cfg)
+    # the rl block (a defaults entry, task=ppo's settings) is no key of the other tasks' strict merge
+    from omegaconf import OmegaConf
+
+    cfg = OmegaConf.create({k: v for k, v in OmegaConf.to_container(cfg, resolve=False).items() if k != "rl"})
     if task == "frontier_head":
         from revolt.priors.frontier_task import run_from_config as run_head
 

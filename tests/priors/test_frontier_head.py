@@ -213,3 +213,15 @@ def test_the_task_trains_scores_and_caches(tmp_path):
     assert again["head"]["auc"] == pytest.approx(m["head"]["auc"]) and again["mode"] == "eval"
     with pytest.raises(ConfigError, match="frontier.hiden"):
         run_from_config({**cfg, "frontier": {"hiden": 3}})
+
+
+def test_revolt_train_from_the_cli_does_not_trip_over_the_rl_block(cli_env, tmp_path):
+    """conf/train.yaml's defaults add task=ppo's ``rl`` block; the priors and head tasks' strict merge
+    must not see it (it did: ``rl: unknown key``). A missing checkpoint is the first real error."""
+    import subprocess
+
+    out = subprocess.run(["revolt-train", "mode=eval", f"checkpoint={tmp_path / 'none.pt'}",
+                          f"hydra.run.dir={tmp_path / 'run'}"], env=cli_env, cwd=tmp_path, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode != 0
+    assert "none.pt" in out.stderr and "rl: unknown key" not in out.stderr, out.stderr[-2000:]
