@@ -253,7 +253,8 @@ class HeadFrontierValue(FrontierValueProvider):
     Same interface as :class:`~revolt.priors.frontier_value.PriorFrontierValue`: the owner
     :meth:`attach`-es ``objects()`` (objects with ``category`` and ``position``) and ``grid()``
     (the occupancy grid or ``None``: no door test, :math:`g_f = 0`). The evidence radii are the
-    agent's (defaults: those the head was trained with, stored in its checkpoint). Categories
+    agent's (the defaults, 3 m, are the shipped head's training radii, stored in its checkpoint's
+    ``evidence``). Categories
     outside the head's vocabulary are ignored as evidence; a target outside it is a
     :class:`ConfigError`.
 
