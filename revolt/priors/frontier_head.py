@@ -270,6 +270,10 @@ class HeadFrontierValue(FrontierValueProvider):
             if not float(v) > 0:
                 raise ConfigError("must be > 0", field=field, value=v)
         self.net, self.ckpt = load_head(checkpoint)
+        # the forward pass in numpy (float64): a few small matrices per call, no torch dispatch
+        st = {k: v.detach().double().numpy() for k, v in self.net.state_dict().items()}
+        self._w = [(st["body.0.weight"].T, st["body.0.bias"]), (st["body.2.weight"].T, st["body.2.bias"])]
+        self._wt, self._bt = st["target.weight"], st["target.bias"]
         self.categories: list[str] = list(self.ckpt["categories"])
         self.cat_ix = {c: i for i, c in enumerate(self.categories)}
         self.beyond_radius_m = float(beyond_radius_m)
@@ -328,8 +332,12 @@ class HeadFrontierValue(FrontierValueProvider):
             ev.append((tuple(sorted(set(a))), tuple(sorted(set(b)))))
         out = np.zeros(len(pts))
         if len(pts):
-            pt, _pl = self.net.predict(encode(around, beyond, door))
+            h = encode(around, beyond, door).astype(np.float64)
+            for w, b in self._w:
+                h = np.maximum(h @ w + b, 0.0)
             t = self.cat_ix[self.target]
-            out = np.where(beyond[:, t], 1.0, np.clip(pt[:, t], 0.0, 1.0))
+            logit = h @ self._wt[t] + self._bt[t]
+            pt = 1.0 / (1.0 + np.exp(-np.clip(logit, -60.0, 60.0)))
+            out = np.where(beyond[:, t], 1.0, np.clip(pt, 0.0, 1.0))
         self.last = [(a, b, bool(g), float(v)) for (a, b), g, v in zip(ev, door, out)]
         return out
