@@ -6,3 +6,4 @@ from revolt.agents import frontier  # noqa: F401  (distance-weighted frontier ex
 from revolt.agents import ceiling  # noqa: F401  (room_oracle, category_oracle: frontier + ground-truth P_f)
 from revolt.agents import ppo  # noqa: F401  (end-to-end RGB-D PPO baseline, needs the rl extra at run time)
 from revolt.agents import semantic_frontier  # noqa: F401  (frontier + the prior's per-frontier P_f)
+from revolt.agents import semexp  # noqa: F401  (SemExp-style goal policy on the semantic map, needs the rl extra)

@@ -6,6 +6,7 @@ Examples::
     revolt-train nets=[object]                    # one network
     revolt-train mode=eval checkpoint=PATH data.test_dir=DIR
     revolt-train task=ppo rl.steps=200000         # the end-to-end PPO baseline (docs/learned.md)
+    revolt-train task=semexp semexp.steps=2000    # the SemExp-style goal policy (docs/learned.md)
 """
 from __future__ import annotations
 
@@ -16,16 +17,20 @@ from revolt.cli.common import hydra_app
 
 @hydra_app("train")
 def main(cfg: DictConfig) -> dict:
-    """Train the priors (or, with ``task=ppo``, the PPO baseline); write the checkpoint, losses and metrics.json into the run dir."""
+    """Train the priors (or, with ``task=ppo`` / ``task=semexp``, a learned baseline); write the checkpoint, losses and metrics.json into the run dir."""
     task = str(cfg.get("task", "priors"))
     if task == "ppo":
         from revolt.rl.train import run_from_config as run_ppo
 
         return run_ppo(cfg)
+    if task == "semexp":
+        from revolt.rl.semexp import run_from_config as run_semexp
+
+        return run_semexp(cfg)
     if task != "priors":
         from revolt.errors import ConfigError
 
-        raise ConfigError("must be priors or ppo", field="task", value=task)
+        raise ConfigError("must be priors, ppo or semexp", field="task", value=task)
     from revolt.priors.train import run_from_config
 
     return run_from_config(cfg)

@@ -12,9 +12,10 @@ defaults:
   - paths: default          # data / cache / checkpoint / output locations
   - hydra: default          # run and sweep directories
   - rl: ppo                 # task=ppo's settings (the rl block)
+  - rl@semexp: semexp       # task=semexp's settings (the semexp block, conf/rl/semexp.yaml)
 
 task_name: train
-task: priors                # priors (the relation priors, the blocks below) | ppo (the PPO baseline, the rl block)
+task: priors                # priors (the relation priors, the blocks below) | ppo (the PPO baseline, the rl block) | semexp (the semexp block)
 nets: [object, region, rollout]   # networks to train; the others come from `checkpoint`
 mode: train                 # train | eval (metrics of `checkpoint` on the test houses only)
 checkpoint: ${paths.checkpoint}   # eval: the checkpoint scored; train with a subset of nets: the rest; null = shipped

@@ -133,6 +133,9 @@ def rl_benchmark(cfg: DictConfig) -> dict[str, Any]:
     (``rl.env``, ``rl.obs``, PPO settings with ``n_steps`` = steps / n_envs / 2) but a pool of
     ``houses`` (default 2) houses per env (``grammar`` / ``n_rooms`` override the env's), generated in
     an untimed warm-up of ``warmup`` (200) steps.
+    ``semexp_n_envs_1``: the SemExp-style goal env (``revolt-train task=semexp``, 1 env, the goal
+    policy's forward in the loop): goal decisions/s and env steps/s over ``semexp_decisions``
+    decisions (default steps / 25; 0 skips it), :func:`revolt.rl.semexp.throughput`.
     Skipped (a note) without Stable-Baselines3.
     """
     try:
@@ -190,4 +193,10 @@ def rl_benchmark(cfg: DictConfig) -> dict[str, Any]:
             "train_steps_per_s": round(done / t_wall, 1),
             "train_steps_per_s_cpu": round(done / max(t_cpu, 1e-9), 1),
         }
+    k = int(p.get("semexp_decisions", max(steps // 25, 2)))  # the SemExp goal env, 1 env (revolt.rl.semexp)
+    if k > 0:
+        from revolt.rl.semexp import throughput
+
+        over = {key: p.get(key) for key in ("grammar", "n_rooms") if p.get(key) is not None}
+        out["semexp_n_envs_1"] = throughput(decisions=k, seed=int(cfg.get("seed", 0)), houses=int(p.get("houses", 2)), **over)
     return out

@@ -1,0 +1,342 @@
+"""``revolt-train task=semexp``: the SemExp-style goal policy's env and training (Stable-Baselines3 PPO).
+
+**Env** (:class:`SemExpGoalEnv`): one Gymnasium step is one *goal decision*. It wraps
+:class:`revolt.simulators.gym_env.ProcHouseEnv` (the simulator, episodes, geodesic distance)
+and a policy-less :class:`revolt.agents.semexp.SemExpAgent` (mapper, detector, target memory,
+approach + STOP, astar controller). ``reset`` starts an episode and runs the initial look-around;
+``step(a)`` makes goal cell ``a`` the long-term goal and runs the core for ``decision_steps``
+(25) low-level steps, or until the episode ends. Observation: the semantic map
+(:func:`revolt.agents.semexp.semantic_map`); action: ``Discrete(goal_grid**2)``.
+
+**Reward** (SemExp's goal reward for ObjectNav): summed over the low-level steps of the decision,
+``distance_weight x`` the decrease of the geodesic distance to the nearest view point ``+ slack``
+per low-level step ``+ success`` on success (:class:`revolt.rl.env.ObjectNavReward`).
+
+**Training** writes into the run directory: ``semexp_goal_policy.zip`` (what ``agent=semexp``
+loads), ``checkpoints/semexp_<decisions>_steps.zip``, ``tb/`` (TensorBoard), ``curve.csv``
+(one row per rollout: decisions, low-level steps, wall s, episode reward / length / success
+means) and ``metrics.json``. ``semexp.resume=PATH`` continues a saved run.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import logging
+import math
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from omegaconf import DictConfig, OmegaConf
+
+from revolt.errors import ConfigError
+from revolt.priors.checkpoint import CheckpointError
+from revolt.rl.env import ObjectNavReward
+from revolt.rl.train import _require_sb3
+from revolt.types import AgentContext
+
+log = logging.getLogger(__name__)
+
+#: File name of the final goal policy in the run directory.
+FINAL_NAME = "semexp_goal_policy.zip"
+
+
+class SemExpGoalEnv(gym.Env):
+    """Goal-level ObjectNav env (module docstring).
+
+    Args:
+        env: :class:`~revolt.simulators.gym_env.ProcHouseEnv` keyword arguments.
+        agent: :class:`~revolt.agents.semexp.SemExpAgent` keyword arguments (detector, controller,
+            grid, core options, ``decision_steps``); built without a policy.
+        map: :class:`~revolt.agents.semexp.MapSpec` keyword arguments.
+        reward: the reward weights.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, env: dict[str, Any] | None = None, agent: dict[str, Any] | None = None,
+                 map: dict[str, Any] | None = None, reward: ObjectNavReward | None = None) -> None:
+        from revolt.agents.semexp import MapSpec, SemExpAgent
+        from revolt.simulators.gym_env import ProcHouseEnv
+
+        self.env = ProcHouseEnv(**dict(env or {}))
+        a = {"detector": {"type": "realistic"}, "controller": {"type": "astar"}, **dict(agent or {})}
+        a.pop("type", None)
+        a.pop("checkpoint", None)
+        self.agent = SemExpAgent(**a, load_policy=False)
+        self.spec = MapSpec(**dict(map or {}))
+        self.agent.spec = self.spec
+        self.reward_fn = reward or ObjectNavReward()
+        self.action_space = spaces.Discrete(self.spec.n_actions)
+        self.observation_space = self.spec.space()
+        #: low-level (simulator) steps and goal decisions since the env was made
+        self.low_steps = 0
+        self.decisions = 0
+        self._seeded = False
+
+    def _context(self) -> AgentContext:
+        sim, ep = self.env.sim, self.env.episode
+        assert ep is not None
+        return AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
+                            agent_radius_m=float(sim.agent_radius_m), success_distance_m=self.env.success_distance_m,
+                            max_steps=self.env.max_steps, semantic_labels=dict(sim.semantic_labels),
+                            episode_id=str(ep.episode_id), scene_id=str(ep.scene_id))
+
+    def _observe(self, obs: dict[str, np.ndarray]) -> None:
+        self._frame, self._pose, self._dets = self.agent.observe(obs)
+
+    def _run(self) -> tuple[float, bool, bool, dict[str, Any]]:
+        """Low-level steps until a decision is due or the episode ends."""
+        total, info = 0.0, self._info
+        while True:
+            a = self.agent.low_level(self._frame, self._pose, self._dets)
+            obs, _, terminated, truncated, info = self.env.step(a)
+            self.low_steps += 1
+            d_prev, self._d = self._d, float(info["distance_to_goal"])
+            total += self.reward_fn(d_prev, self._d, bool(info["success"]), stopped=terminated)
+            if terminated or truncated:
+                self._info = info
+                return total, bool(terminated), bool(truncated), info
+            self._observe(obs)
+            if self.agent.decision_due():
+                self._info = info
+                return total, False, False, info
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        for _ in range(100):  # an episode that ends during the look-around is not a decision: draw another
+            s = seed if not self._seeded or seed is not None else None
+            obs, info = self.env.reset(seed=s, options=options)
+            self._seeded, seed = True, None
+            self.agent.seed(int(self.np_random.integers(1 << 31)))
+            self.agent.reset(self._context(), new_house=True)
+            self._d, self._info = float(info["distance_to_goal"]), info
+            self._observe(obs)
+            if self.agent.decision_due():
+                break
+            _, terminated, truncated, info = self._run()
+            if not (terminated or truncated):
+                break
+        return self.agent.features(self._pose), info
+
+    def step(self, action: Any):
+        a = int(action)
+        if not 0 <= a < self.spec.n_actions:
+            raise ValueError(f"SemExpGoalEnv: action {action!r} outside Discrete({self.spec.n_actions})")
+        self.agent.set_goal(a, self._pose)
+        self.decisions += 1
+        reward, terminated, truncated, info = self._run()
+        if terminated or truncated:
+            info = {**info, "is_success": bool(info["success"])}
+        return self.agent.features(self._pose), float(reward), terminated, truncated, info
+
+
+def _validate(rl: dict[str, Any]) -> None:
+    for key in ("steps", "n_envs", "n_steps", "batch_size", "n_epochs"):
+        v = rl.get(key)
+        if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
+            raise ConfigError("must be an integer > 0", field=f"semexp.{key}", value=v)
+    if not float(rl.get("lr", 0)) > 0:
+        raise ConfigError("must be > 0", field="semexp.lr", value=rl.get("lr"))
+    if (rl["n_steps"] * rl["n_envs"]) % rl["batch_size"]:
+        raise ConfigError(f"semexp.n_steps x semexp.n_envs ({rl['n_steps'] * rl['n_envs']}) must be a multiple of it",
+                          field="semexp.batch_size", value=rl["batch_size"])
+    mm = rl.get("max_minutes")
+    if mm is not None and not float(mm) > 0:
+        raise ConfigError("must be > 0 (or null)", field="semexp.max_minutes", value=mm)
+
+
+def specs_from_config(rl: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], ObjectNavReward]:
+    """``semexp`` config → (ProcHouseEnv kwargs, agent kwargs, map spec kwargs, reward)."""
+    r = dict(rl.get("reward") or {})
+    reward = ObjectNavReward(float(r.get("success", 2.5)), float(r.get("slack", -0.01)),
+                             float(r.get("distance_weight", 1.0)), 0.0)
+    return dict(rl.get("env") or {}), dict(rl.get("agent") or {}), dict(rl.get("map") or {}), reward
+
+
+def make_env_fn(rl: dict[str, Any], seed: int, monitor: bool = True) -> Any:
+    env_kwargs, agent_kwargs, map_kwargs, reward = specs_from_config(rl)
+
+    def _make() -> gym.Env:
+        env: gym.Env = SemExpGoalEnv(env_kwargs, agent_kwargs, map_kwargs, reward)
+        if monitor:
+            from stable_baselines3.common.monitor import Monitor
+
+            env = Monitor(env, info_keywords=("spl",))
+        env.reset(seed=seed)
+        env.action_space.seed(seed)
+        return env
+
+    return _make
+
+
+def make_vec_env(rl: dict[str, Any], n_envs: int | None = None) -> Any:
+    _require_sb3()
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    n = int(rl.get("n_envs", 1) if n_envs is None else n_envs)
+    fns = [make_env_fn(rl, int(rl.get("seed", 0)) + 1000 * i) for i in range(n)]
+    kind = str(rl.get("vec_env", "dummy"))
+    if kind == "dummy":
+        return DummyVecEnv(fns)
+    if kind == "subproc":
+        return SubprocVecEnv(fns, start_method="forkserver")
+    raise ConfigError("must be dummy or subproc", field="semexp.vec_env", value=kind)
+
+
+def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
+    """A new goal policy (PPO ``MultiInputPolicy``) or, with ``resume``, the saved one on ``env``."""
+    _require_sb3()
+    from stable_baselines3 import PPO
+
+    from revolt.agents.semexp import MapSpec, map_spec_dict
+
+    tb = str(out_dir / "tb") if rl.get("tensorboard", True) else None
+    resume = rl.get("resume")
+    if resume:
+        path = Path(str(resume))
+        if not path.is_file():
+            raise CheckpointError("no such checkpoint to resume", field="semexp.resume", value=str(path))
+        return PPO.load(str(path), env=env, device=rl.get("device", "auto"), tensorboard_log=tb)
+    model = PPO(
+        "MultiInputPolicy", env, learning_rate=float(rl["lr"]), n_steps=int(rl["n_steps"]),
+        batch_size=int(rl["batch_size"]), n_epochs=int(rl["n_epochs"]), gamma=float(rl.get("gamma", 0.99)),
+        gae_lambda=float(rl.get("gae_lambda", 0.95)), clip_range=float(rl.get("clip_range", 0.2)),
+        ent_coef=float(rl.get("ent_coef", 0.01)), vf_coef=float(rl.get("vf_coef", 0.5)),
+        max_grad_norm=float(rl.get("max_grad_norm", 0.5)), tensorboard_log=tb, seed=int(rl.get("seed", 0)),
+        device=rl.get("device", "auto"), verbose=0,
+    )
+    model.revolt_semexp = map_spec_dict(MapSpec(**dict(rl.get("map") or {})))  # agent=semexp reads it back
+    return model
+
+
+def _curve_callback(path: Path, env: Any, max_minutes: float | None = None) -> Any:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Curve(BaseCallback):
+        """One ``curve.csv`` row per rollout; stops the run after ``max_minutes`` of wall time."""
+
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
+            self.stopped_early = False
+            new = not path.exists()
+            self.f = path.open("a", newline="")
+            self.w = csv.writer(self.f)
+            if new:
+                self.w.writerow(["decisions", "env_steps", "wall_s", "ep_rew_mean", "ep_len_mean", "success_rate",
+                                 "episodes"])
+
+        def _on_rollout_end(self) -> None:
+            eps = list(self.model.ep_info_buffer)
+            succ = list(self.model.ep_success_buffer)
+            low = int(sum(env.get_attr("low_steps")))
+            self.w.writerow([self.num_timesteps, low, round(time.perf_counter() - self.t0, 1),
+                             round(float(np.mean([e["r"] for e in eps])), 4) if eps else "",
+                             round(float(np.mean([e["l"] for e in eps])), 2) if eps else "",
+                             round(float(np.mean(succ)), 4) if succ else "", len(eps)])
+            self.f.flush()
+
+        def _on_step(self) -> bool:
+            if max_minutes is not None and time.perf_counter() - self.t0 > 60.0 * float(max_minutes):
+                self.stopped_early = True
+                return False
+            return True
+
+        def _on_training_end(self) -> None:
+            self.f.close()
+
+    return Curve()
+
+
+def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
+    """Train (or resume) the goal policy for ``steps`` goal decisions; returns metrics.json's content."""
+    _require_sb3()
+    import torch
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    _validate(rl)
+    mm = rl.get("max_minutes")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if rl.get("threads"):
+        torch.set_num_threads(int(rl["threads"]))
+    env = make_vec_env(rl)
+    try:
+        model = build_model(rl, env, out)
+        start = int(model.num_timesteps)
+        every = int(rl.get("checkpoint_every", 0) or 0)
+        curve = _curve_callback(out / "curve.csv", env, None if mm is None else float(mm))
+        cbs: list[Any] = [curve]
+        if every:
+            cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="semexp"))
+        low0 = int(sum(env.get_attr("low_steps")))
+        t0, c0 = time.perf_counter(), time.process_time()
+        model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
+                    tb_log_name="semexp", progress_bar=False)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        model.save(str(out / FINAL_NAME))
+        done = int(model.num_timesteps) - start
+        low = int(sum(env.get_attr("low_steps"))) - low0
+        eps = list(model.ep_info_buffer)
+        metrics = {
+            "task": "semexp", "decisions_trained": done, "stopped_at_max_minutes": bool(curve.stopped_early), "total_decisions": int(model.num_timesteps),
+            "env_steps": low, "n_envs": env.num_envs, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
+            "decisions_per_s": round(done / max(wall, 1e-9), 2), "env_steps_per_s": round(low / max(wall, 1e-9), 1),
+            "episodes_in_buffer": len(eps),
+            "ep_reward_mean": round(float(np.mean([e["r"] for e in eps])), 4) if eps else None,
+            "ep_decisions_mean": round(float(np.mean([e["l"] for e in eps])), 2) if eps else None,
+            "success_rate": round(float(np.mean(model.ep_success_buffer)), 4) if len(model.ep_success_buffer) else None,
+            "checkpoint": str(out / FINAL_NAME),
+        }
+    finally:
+        env.close()
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    log.info("semexp: %s", json.dumps(metrics))
+    return metrics
+
+
+def run_from_config(cfg: DictConfig) -> dict[str, Any]:
+    rl = OmegaConf.to_container(cfg.semexp, resolve=True)
+    out = cfg.get("paths", {}).get("output_dir") if cfg.get("paths") else None
+    return train_semexp(rl, out or os.getcwd())  # type: ignore[arg-type]
+
+
+def throughput(decisions: int = 24, seed: int = 0, **env_overrides: Any) -> dict[str, Any]:
+    """Goal decisions/s and env steps/s of one :class:`SemExpGoalEnv` with the goal policy's
+    forward pass in the loop (``conf/rl/semexp.yaml``'s env, ``env_overrides`` on top), wall and
+    CPU time, after an untimed warm-up episode."""
+    from importlib import resources
+
+    _require_sb3()
+    import tempfile
+
+    rl = OmegaConf.to_container(OmegaConf.load(str(resources.files("revolt") / "conf" / "rl" / "semexp.yaml")),
+                                resolve=True)
+    assert isinstance(rl, dict)
+    rl["env"] = {**rl["env"], **env_overrides}
+    rl.update({"n_envs": 1, "n_steps": 8, "batch_size": 8, "tensorboard": False, "device": "cpu", "seed": seed})
+    env = make_vec_env(rl)
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            model = build_model(rl, env, Path(d))
+            obs = env.reset()
+            for _ in range(4):  # warm-up: house generation, torch
+                obs, *_ = env.step(model.predict(obs)[0])
+            low0 = int(sum(env.get_attr("low_steps")))
+            t0, c0 = time.perf_counter(), time.process_time()
+            for _ in range(int(decisions)):
+                obs, *_ = env.step(model.predict(obs)[0])
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            low = int(sum(env.get_attr("low_steps"))) - low0
+    finally:
+        env.close()
+    return {"decisions": int(decisions), "env_steps": low, "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
+            "decisions_per_s_wall": round(decisions / max(wall, 1e-9), 2),
+            "decisions_per_s_cpu": round(decisions / max(cpu, 1e-9), 2),
+            "env_steps_per_s_wall": round(low / max(wall, 1e-9), 1),
+            "env_steps_per_s_cpu": round(low / max(cpu, 1e-9), 1),
+            "env_steps_per_decision": round(low / max(decisions, 1), 1) if not math.isnan(low) else None}
