@@ -20,8 +20,8 @@ Table II "SemExp" row), built from the project's parts.
 * **Target**: the core's approach + STOP once the goal category is detected.
 
 Differences from the original: no Mask R-CNN (the project's detector on the semantic sensor),
-a 12 m window of 0.25 m cells instead of a 2.4 m x 2.4 m local + a 24 m global map of 5 cm
-cells with 15+ channels, goal cells snapped to frontiers, and a CPU-minutes training budget
+a 12 m window of 0.25 m cells and 7 channels instead of SemExp's 12 m local and 24 m global
+maps of 5 cm cells with a channel per object category, goal cells snapped to frontiers, and a CPU-minutes training budget
 instead of 10M frames on GPUs (docs/learned.md).
 """
 from __future__ import annotations
