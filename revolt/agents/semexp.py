@@ -238,7 +238,8 @@ class SemExpAgent(CoreState, Agent):
         deterministic: the goal policy's most probable goal (else sampled).
         device: torch device of the goal policy.
         decision_steps: low-level steps between two goal decisions (SemExp: 25).
-        load_policy: build without a policy (the training env sets the goals itself).
+        load_policy: load the goal policy; false builds without one: no long-term goal is set and
+            the robot explores the nearest frontier by path (the training env sets the goals itself).
         initial_turns, replan_steps, ...: the navigation core's
             (:class:`~revolt.agents.navigation.NavigationCore`).
         seed: the agent's seed (the detector's noise, the policy's sampling).

@@ -67,6 +67,7 @@ class SemExpGoalEnv(gym.Env):
         a = {"detector": {"type": "realistic"}, "controller": {"type": "astar"}, **dict(agent or {})}
         a.pop("type", None)
         a.pop("checkpoint", None)
+        a.pop("load_policy", None)
         self.agent = SemExpAgent(**a, load_policy=False)
         self.spec = MapSpec(**dict(map or {}))
         self.agent.spec = self.spec

@@ -8,6 +8,7 @@ checkpoint: null            # the .zip of revolt-train task=semexp; null = the s
 deterministic: true         # most probable goal (false: sample the policy)
 device: cpu                 # torch device of the goal policy
 decision_steps: 25          # low-level steps between goal decisions
+load_policy: true           # false: no goal policy (nearest frontier by path; the training env sets goals itself)
 grid:                       # occupancy grid (revolt/planners/grid.py) when planner is not grid
   resolution_m: 0.05
   stride: 2
