@@ -7,6 +7,7 @@ Examples::
     revolt-train mode=eval checkpoint=PATH data.test_dir=DIR
     revolt-train task=ppo rl.steps=200000         # the end-to-end PPO baseline (docs/learned.md)
     revolt-train task=frontier_head               # the frontier-value head (docs/priors.md)
+    revolt-train task=semexp semexp.steps=2000    # the SemExp-style goal policy (docs/learned.md)
 """
 from __future__ import annotations
 
@@ -17,16 +18,22 @@ from revolt.cli.common import hydra_app
 
 @hydra_app("train")
 def main(cfg: DictConfig) -> dict:
-    """Train the priors (or, with ``task=ppo``, the PPO baseline); write the checkpoint, losses and metrics.json into the run dir."""
+    """Train the priors (or, with ``task=ppo`` / ``task=semexp``, a learned baseline); write the checkpoint, losses and metrics.json into the run dir."""
     task = str(cfg.get("task", "priors"))
     if task == "ppo":
         from revolt.rl.train import run_from_config as run_ppo
 
         return run_ppo(cfg)
-    # the rl block (a defaults entry, task=ppo's settings) is no key of the other tasks' strict merge
+    if task == "semexp":
+        from revolt.rl.semexp import run_from_config as run_semexp
+
+        return run_semexp(cfg)
+    # the rl / semexp blocks (defaults entries, task=ppo's / task=semexp's settings) are no keys
+    # of the other tasks' strict merge
     from omegaconf import OmegaConf
 
-    cfg = OmegaConf.create({k: v for k, v in OmegaConf.to_container(cfg, resolve=False).items() if k != "rl"})
+    cfg = OmegaConf.create({k: v for k, v in OmegaConf.to_container(cfg, resolve=False).items()
+                            if k not in ("rl", "semexp")})
     if task == "frontier_head":
         from revolt.priors.frontier_task import run_from_config as run_head
 
@@ -34,7 +41,7 @@ def main(cfg: DictConfig) -> dict:
     if task != "priors":
         from revolt.errors import ConfigError
 
-        raise ConfigError("must be priors, ppo or frontier_head", field="task", value=task)
+        raise ConfigError("must be priors, ppo, semexp or frontier_head", field="task", value=task)
     from revolt.priors.train import run_from_config
 
     return run_from_config(cfg)
