@@ -127,7 +127,13 @@ class OracleAgent(Agent):
 
     def _at_goal_xy(self, x: float, y: float) -> bool:
         """The runner's success test: geodesic distance to the nearest view point below the
-        success distance."""
+        success distance. The straight line to the nearest view point is a lower bound of that
+        geodesic (a path from here to a view point), so the simulator is asked only when the
+        line is shorter than the success distance (plus a float margin); the answer is the
+        same, without a shortest-path search from every pose."""
+        t = self.targets
+        if float(np.min(np.hypot(t[:, 0] - x, t[:, 1] - y))) > self.success_m + 1e-6:
+            return False
         return float(self.sim.geodesic_distance(np.array([x, y]), self.targets)) < self.success_m
 
     @staticmethod

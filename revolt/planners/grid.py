@@ -367,14 +367,20 @@ class OccupancyGrid:
 
     # -- path distances --------------------------------------------------------------------
     def path_distances(self, start_xy: Sequence[float], radius_m: float, unknown_cost: float = 1.0,
-                       margin_m: float = 1.5) -> np.ndarray:
+                       margin_m: float = 1.5, targets: np.ndarray | None = None) -> np.ndarray:
         """``(rows, cols)`` path distance in metres from ``start_xy`` (episode frame) to every
         cell, 8-connected (diagonal steps cost √2 cells): free cells cost 1 per metre, unknown
         ones ``unknown_cost`` (>= 1; a map from depth is sparse, so paths may cross unseen
         floor), cells whose clearance is at most ``radius_m`` and occupied cells are impassable
         (``inf``); the start cell is always passable. Only the bounding box of the mapped cells
         and the start, grown by ``margin_m``, is searched (everything outside is ``inf``);
-        ``inf`` everywhere when the start is outside the grid."""
+        ``inf`` everywhere when the start is outside the grid.
+
+        ``targets``: ``(K, 2)`` int ``(row, col)`` cells the caller will read (out-of-grid rows
+        are ignored). The search then stops once every target cell inside the searched box is
+        settled (Dijkstra: their distances are final, equal to the full search's bit for bit)
+        and only the target cells hold distances; every other cell is ``inf``. ``None``: the
+        full field."""
         s = self.world_to_cell(np.asarray(start_xy, dtype=np.float64))
         out = np.full(self.shape, np.inf)
         if not self.in_grid(s):
@@ -391,8 +397,25 @@ class OccupancyGrid:
         cost[trav & unknown[r0:r1, c0:c1]] = float(unknown_cost)
         cost[s[0] - r0, s[1] - c0] = 1.0
         mcp = MCP_Geometric(cost, fully_connected=True)
-        cum, _ = mcp.find_costs([(int(s[0] - r0), int(s[1] - c0))])
-        out[r0:r1, c0:c1] = cum * self.resolution_m
+        start = [(int(s[0] - r0), int(s[1] - c0))]
+        if targets is None:
+            cum, _ = mcp.find_costs(start)
+            out[r0:r1, c0:c1] = cum * self.resolution_m
+            return out
+        t = np.asarray(targets, dtype=np.int64).reshape(-1, 2)
+        t = t[(t[:, 0] >= r0) & (t[:, 0] < r1) & (t[:, 1] >= c0) & (t[:, 1] < c1)]
+        if len(t) == 0:
+            return out
+        t = np.unique(t, axis=0)
+        # only ends that can be settled: the others (impassable cells) would keep the search
+        # running to the end of the box without changing any target's distance
+        local = t - np.array([r0, c0])
+        ok = np.isfinite(cost[local[:, 0], local[:, 1]])
+        local, t = local[ok], t[ok]
+        if len(t) == 0:
+            return out
+        cum, _ = mcp.find_costs(start, [tuple(c) for c in local.tolist()], find_all_ends=True)
+        out[t[:, 0], t[:, 1]] = cum[local[:, 0], local[:, 1]] * self.resolution_m
         return out
 
     # -- planning ------------------------------------------------------------------------

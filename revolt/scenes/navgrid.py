@@ -119,6 +119,7 @@ class NavGrid:
         self._nearest_nav = idx
         self._costs = np.where(self.navigable, 1.0, np.inf)
         self._cache: OrderedDict[bytes, tuple[np.ndarray, Any]] = OrderedDict()
+        self._start_cache: OrderedDict[bytes, tuple[np.ndarray, Any]] = OrderedDict()
         self._cache_size = int(cache_size)
 
     # -- rasterisation --------------------------------------------------------------------------
@@ -254,6 +255,29 @@ class NavGrid:
             self._cache.popitem(last=False)
         return entry
 
+    def _start_field(self, start_cell: np.ndarray, target_cells: np.ndarray) -> tuple[np.ndarray, Any]:
+        """``(g, mcp)``: the 8-connected distances (metres) from ``start_cell`` to each of the
+        navigable ``target_cells`` ``(K, 2)``, and the search (for tracebacks to them). Dijkstra
+        stops once every target cell is settled, so their distances and tracebacks equal those of
+        the full field bit for bit (settled cells never change); other cells must not be read.
+        Cached (LRU, ``cache_size``) by start cell and target cells."""
+        tc = np.asarray(target_cells, dtype=np.int64).reshape(-1, 2)
+        ends = np.unique(tc, axis=0)
+        key = np.asarray(start_cell, dtype=np.int32).tobytes() + hashlib.sha1(ends.astype(np.int32).tobytes()).digest()
+        hit = self._start_cache.get(key)
+        if hit is None:
+            mcp = MCP_Geometric(self._costs, fully_connected=True)
+            cost, _ = mcp.find_costs([(int(start_cell[0]), int(start_cell[1]))], [tuple(c) for c in ends.tolist()],
+                                     find_all_ends=True)
+            hit = (cost, mcp)
+            self._start_cache[key] = hit
+            if len(self._start_cache) > self._cache_size:
+                self._start_cache.popitem(last=False)
+        else:
+            self._start_cache.move_to_end(key)
+        cost, mcp = hit
+        return (cost[tc[:, 0], tc[:, 1]] * self.resolution_m).astype(np.float64), mcp
+
     def distance_field(self, targets_xy: Any) -> np.ndarray:
         """8-connected geodesic distance (metres) of every cell to the nearest target.
 
@@ -296,7 +320,8 @@ class NavGrid:
         """``(distance, path)``: the any-angle shortest path from ``start_xy`` to the nearest target
         **point**, the minimum over the targets as habitat-sim's multi-goal shortest path.
 
-        One Dijkstra field from the start's cell gives every target's 8-connected distance ``g``;
+        One Dijkstra search from the start's cell gives every target's 8-connected distance ``g``
+        (it stops once every target cell is settled: :meth:`_start_field`);
         targets are tried in increasing ``g``: each one's grid path, with the exact start and
         target points as its ends, is string-pulled from both ends and the shorter kept. A target
         is skipped once ``g / GRID_DETOUR - 2 r`` (a lower bound of its any-angle distance, to
@@ -318,8 +343,7 @@ class NavGrid:
         if not ok.any():
             return empty
         t, tc = t[ok], tc[ok]
-        field, mcp = self._field(start[None])
-        g = field[tc[:, 0], tc[:, 1]]
+        g, mcp = self._start_field(rc, tc)
         reach = np.isfinite(g)
         if not reach.any():
             return empty
