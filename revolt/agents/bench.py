@@ -121,7 +121,7 @@ def bench_agent_house_size(cfg: DictConfig) -> dict[str, Any]:
     ``reset_s_mean``) of the frontier and ReVoLT agents on small
     (``small_rooms``, default 8) and large (``large_rooms``, default 22) houses of the default
     world's grammar, side by side, with the ratio large / small (target: ≤ 1.3; ReVoLT's median
-    ≤ 10 ms per step on one core).
+    ≤ 10 ms per step on one core); ``summary`` says per agent whether the targets are met.
 
     Parameters (``agent_house_size.*``, e.g. ``+agent_house_size.episodes=6``): ``episodes`` (4 per
     size), ``max_steps`` (150 per episode), ``agents`` ([frontier, revolt]), ``small_rooms``,
@@ -161,4 +161,16 @@ def bench_agent_house_size(cfg: DictConfig) -> dict[str, Any]:
         out[name] = row
     out["target_ratio"] = 1.3
     out["target_revolt_ms_median"] = 10.0
+    # the targets in one place: per agent the large / small ratios (decision median, steps per
+    # CPU second) and whether they are <= target_ratio; ReVoLT's worst median against 10 ms
+    summary: dict[str, Any] = {}
+    for name in agents:
+        row = out[name]
+        r_dec, r_cpu = row.get("decision_ratio_large_small"), row["steps_per_cpu_s_ratio_small_large"]
+        summary[name] = {"decision_ratio": r_dec, "steps_per_cpu_s_ratio": r_cpu,
+                         "ratio_met": r_dec is not None and r_dec <= 1.3 and r_cpu <= 1.3}
+        if name == "revolt":
+            worst = max((row[k]["decision_cpu_ms_median"] or 0.0) for k in ("small", "large"))
+            summary[name].update({"decision_ms_median_worst": worst, "ms_median_met": worst <= 10.0})
+    out["summary"] = summary
     return out
