@@ -261,8 +261,8 @@ def test_ctrl_c_stops_cleanly_with_the_records_flushed_and_resume_finishes(data_
         from revolt.eval.runner import run_from_config
         cfg = {{"split": "val", "episodes": 4, "seed": 0, "paths": {{"data_dir": {str(data_dir)!r}}},
                "dataset": {{"houses": 2, "episodes_per_house": 2}},
-               "eval": {{"progress": False, "max_steps": 400, "workers": 1}},
-               "simulator": {{"type": "prochouse", "width": 32, "height": 24}},
+               "eval": {{"progress": False, "max_steps": 500, "workers": 1}},
+               "simulator": {{"type": "prochouse", "width": 160, "height": 120}},  # frames large enough that the run is still going when SIGINT lands
                "agent": {{"type": "random", "actions": ["move_forward", "turn_left", "turn_right"]}}}}
         if __name__ == "__main__":
             try:
