@@ -254,15 +254,15 @@ def test_workers_exit_when_their_parent_is_killed(pdeathsig, tmp_path):
         parent.kill()
 
 
-def test_ctrl_c_stops_cleanly_with_the_records_flushed_and_resume_finishes(data_dir, tmp_path):
+def test_ctrl_c_stops_cleanly_with_the_records_flushed_and_resume_finishes(tmp_path):
     run_dir = tmp_path / "ctrlc"
     code = f"""
         import logging
         from revolt.eval.runner import run_from_config
-        cfg = {{"split": "val", "episodes": 4, "seed": 0, "paths": {{"data_dir": {str(data_dir)!r}}},
-               "dataset": {{"houses": 2, "episodes_per_house": 2}},
+        cfg = {{"split": "val", "episodes": 16, "seed": 0, "paths": {{"data_dir": {str(tmp_path / "data")!r}}},
+               "dataset": {{"houses": 2, "episodes_per_house": 8}},
                "eval": {{"progress": False, "max_steps": 500, "workers": 1}},
-               "simulator": {{"type": "prochouse", "width": 160, "height": 120}},  # frames large enough that the run is still going when SIGINT lands
+               "simulator": {{"type": "prochouse", "grammar": "default", "width": 160, "height": 120}},
                "agent": {{"type": "random", "actions": ["move_forward", "turn_left", "turn_right"]}}}}
         if __name__ == "__main__":
             try:
@@ -283,12 +283,14 @@ def test_ctrl_c_stops_cleanly_with_the_records_flushed_and_resume_finishes(data_
     assert p.returncode == 130, err
     assert "interrupted" in out and "rerun with the same run dir to resume" in err
     lines = ep_file.read_text().splitlines()
-    assert 1 <= len(lines) < 4 and all(json.loads(x)["id"] for x in lines)  # complete lines only
+    # 16 episodes of 500 steps: the run is still going when SIGINT lands, even when this test
+    # process is starved on a loaded machine (4 short episodes could all finish first)
+    assert 1 <= len(lines) < 16 and all(json.loads(x)["id"] for x in lines)  # complete lines only
     with RunLock(run_dir):  # the lock went with the process
         pass
     subprocess.run([sys.executable, str(script)], check=True, capture_output=True, timeout=300)
     recs = read_episodes(ep_file)
-    assert len(recs) == 4 and len({r["id"] for r in recs}) == 4
+    assert len(recs) == 16 and len({r["id"] for r in recs}) == 16
 
 
 def test_a_split_in_use_is_not_regenerated_under_the_run(tmp_path):
