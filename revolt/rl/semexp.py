@@ -20,7 +20,6 @@ means) and ``metrics.json``. ``semexp.resume=PATH`` continues a saved run.
 from __future__ import annotations
 
 import csv
-import json
 import logging
 import math
 import os
@@ -34,9 +33,8 @@ from gymnasium import spaces
 from omegaconf import DictConfig, OmegaConf
 
 from revolt.errors import ConfigError
-from revolt.priors.checkpoint import CheckpointError
 from revolt.rl.env import ObjectNavReward
-from revolt.rl.train import _require_sb3
+from revolt.rl.train import _require_sb3, buffer_stats, ppo_model, vec_env_of, write_metrics
 from revolt.types import AgentContext
 
 log = logging.getLogger(__name__)
@@ -177,41 +175,19 @@ def make_env_fn(rl: dict[str, Any], seed: int, monitor: bool = True) -> Any:
 
 def make_vec_env(rl: dict[str, Any], n_envs: int | None = None) -> Any:
     _require_sb3()
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
     n = int(rl.get("n_envs", 1) if n_envs is None else n_envs)
     fns = [make_env_fn(rl, int(rl.get("seed", 0)) + 1000 * i) for i in range(n)]
-    kind = str(rl.get("vec_env", "dummy"))
-    if kind == "dummy":
-        return DummyVecEnv(fns)
-    if kind == "subproc":
-        return SubprocVecEnv(fns, start_method="forkserver")
-    raise ConfigError("must be dummy or subproc", field="semexp.vec_env", value=kind)
+    return vec_env_of(fns, str(rl.get("vec_env", "dummy")), "semexp.vec_env")
 
 
 def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
     """A new goal policy (PPO ``MultiInputPolicy``) or, with ``resume``, the saved one on ``env``."""
     _require_sb3()
-    from stable_baselines3 import PPO
-
     from revolt.agents.semexp import MapSpec, map_spec_dict
 
-    tb = str(out_dir / "tb") if rl.get("tensorboard", True) else None
-    resume = rl.get("resume")
-    if resume:
-        path = Path(str(resume))
-        if not path.is_file():
-            raise CheckpointError("no such checkpoint to resume", field="semexp.resume", value=str(path))
-        return PPO.load(str(path), env=env, device=rl.get("device", "auto"), tensorboard_log=tb)
-    model = PPO(
-        "MultiInputPolicy", env, learning_rate=float(rl["lr"]), n_steps=int(rl["n_steps"]),
-        batch_size=int(rl["batch_size"]), n_epochs=int(rl["n_epochs"]), gamma=float(rl.get("gamma", 0.99)),
-        gae_lambda=float(rl.get("gae_lambda", 0.95)), clip_range=float(rl.get("clip_range", 0.2)),
-        ent_coef=float(rl.get("ent_coef", 0.01)), vf_coef=float(rl.get("vf_coef", 0.5)),
-        max_grad_norm=float(rl.get("max_grad_norm", 0.5)), tensorboard_log=tb, seed=int(rl.get("seed", 0)),
-        device=rl.get("device", "auto"), verbose=0,
-    )
-    model.revolt_semexp = map_spec_dict(MapSpec(**dict(rl.get("map") or {})))  # agent=semexp reads it back
+    model, resumed = ppo_model(rl, env, out_dir, "semexp")
+    if not resumed:
+        model.revolt_semexp = map_spec_dict(MapSpec(**dict(rl.get("map") or {})))  # agent=semexp reads it back
     return model
 
 
@@ -282,22 +258,16 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start
         low = int(sum(env.get_attr("low_steps"))) - low0
-        eps = list(model.ep_info_buffer)
         metrics = {
             "task": "semexp", "decisions_trained": done, "stopped_at_max_minutes": bool(curve.stopped_early), "total_decisions": int(model.num_timesteps),
             "env_steps": low, "n_envs": env.num_envs, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
             "decisions_per_s": round(done / max(wall, 1e-9), 2), "env_steps_per_s": round(low / max(wall, 1e-9), 1),
-            "episodes_in_buffer": len(eps),
-            "ep_reward_mean": round(float(np.mean([e["r"] for e in eps])), 4) if eps else None,
-            "ep_decisions_mean": round(float(np.mean([e["l"] for e in eps])), 2) if eps else None,
-            "success_rate": round(float(np.mean(model.ep_success_buffer)), 4) if len(model.ep_success_buffer) else None,
+            **buffer_stats(model, "ep_decisions_mean", 2),
             "checkpoint": str(out / FINAL_NAME),
         }
     finally:
         env.close()
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    log.info("semexp: %s", json.dumps(metrics))
-    return metrics
+    return write_metrics(out, metrics, "semexp")
 
 
 def run_from_config(cfg: DictConfig) -> dict[str, Any]:

@@ -53,18 +53,22 @@ def specs_from_config(rl: dict[str, Any]) -> tuple[dict[str, Any], ObsSpec, Obje
 def make_vec_env(rl: dict[str, Any], n_envs: int | None = None, seed: int | None = None) -> Any:
     """The ``n_envs`` training envs, ``DummyVecEnv`` (one process) or ``SubprocVecEnv`` (``rl.vec_env``)."""
     _require_sb3()
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
     env_kwargs, obs, reward = specs_from_config(rl)
     n = int(rl.get("n_envs", 1) if n_envs is None else n_envs)
     base = int(rl.get("seed", 0) if seed is None else seed)
     fns = [make_env_fn(env_kwargs, obs, reward, base + 1000 * i) for i in range(n)]
-    kind = str(rl.get("vec_env", "dummy"))
+    return vec_env_of(fns, str(rl.get("vec_env", "dummy")), "rl.vec_env")
+
+
+def vec_env_of(fns: list[Any], kind: str, field: str) -> Any:
+    """``DummyVecEnv`` (``kind`` dummy: one process) or ``SubprocVecEnv`` (subproc) of the env factories."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
     if kind == "dummy":
         return DummyVecEnv(fns)
     if kind == "subproc":
         return SubprocVecEnv(fns, start_method="forkserver")
-    raise ConfigError("must be dummy or subproc", field="rl.vec_env", value=kind)
+    raise ConfigError("must be dummy or subproc", field=field, value=kind)
 
 
 def _validate(rl: dict[str, Any]) -> None:
@@ -85,26 +89,34 @@ def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
     from stable_baselines3 import PPO
 
     _, obs, _ = specs_from_config(rl)
+    model, resumed = ppo_model(rl, env, out_dir, "rl")
+    if not resumed:
+        # the policy's observation spec travels inside the checkpoint (agent=ppo reads it back)
+        model.revolt_obs = {"width": obs.width, "height": obs.height, "max_depth_m": obs.max_depth_m,
+                            "gps_scale_m": obs.gps_scale_m}
+    return model
+
+
+def ppo_model(rl: dict[str, Any], env: Any, out_dir: Path, block: str) -> tuple[Any, bool]:
+    """``(model, resumed)``: the saved PPO of ``<block>.resume`` on ``env``, or a new
+    ``MultiInputPolicy`` PPO with the block's hyper-parameters (TensorBoard under ``out_dir/tb``)."""
+    from stable_baselines3 import PPO
+
     tb = str(out_dir / "tb") if rl.get("tensorboard", True) else None
     resume = rl.get("resume")
     if resume:
         path = Path(str(resume))
         if not path.is_file():
-            raise CheckpointError("no such checkpoint to resume", field="rl.resume", value=str(path))
-        model = PPO.load(str(path), env=env, device=rl.get("device", "auto"), tensorboard_log=tb)
-        return model
-    model = PPO(
+            raise CheckpointError("no such checkpoint to resume", field=f"{block}.resume", value=str(path))
+        return PPO.load(str(path), env=env, device=rl.get("device", "auto"), tensorboard_log=tb), True
+    return PPO(
         "MultiInputPolicy", env, learning_rate=float(rl["lr"]), n_steps=int(rl["n_steps"]),
         batch_size=int(rl["batch_size"]), n_epochs=int(rl["n_epochs"]), gamma=float(rl.get("gamma", 0.99)),
         gae_lambda=float(rl.get("gae_lambda", 0.95)), clip_range=float(rl.get("clip_range", 0.2)),
         ent_coef=float(rl.get("ent_coef", 0.01)), vf_coef=float(rl.get("vf_coef", 0.5)),
         max_grad_norm=float(rl.get("max_grad_norm", 0.5)), tensorboard_log=tb, seed=int(rl.get("seed", 0)),
         device=rl.get("device", "auto"), verbose=0,
-    )
-    # the policy's observation spec travels inside the checkpoint (agent=ppo reads it back)
-    model.revolt_obs = {"width": obs.width, "height": obs.height, "max_depth_m": obs.max_depth_m,
-                        "gps_scale_m": obs.gps_scale_m}
-    return model
+    ), False
 
 
 def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
@@ -130,22 +142,36 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start
-        eps = list(model.ep_info_buffer)
         metrics = {
             "task": "ppo", "steps_trained": done, "total_steps": int(model.num_timesteps), "n_envs": env.num_envs,
             "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
             "env_steps_per_s": round(done / max(wall, 1e-9), 1),
             "env_steps_per_cpu_s": round(done / max(cpu, 1e-9), 1),
-            "episodes_in_buffer": len(eps),
-            "ep_reward_mean": round(float(np.mean([e["r"] for e in eps])), 4) if eps else None,
-            "ep_length_mean": round(float(np.mean([e["l"] for e in eps])), 1) if eps else None,
-            "success_rate": round(float(np.mean(model.ep_success_buffer)), 4) if len(model.ep_success_buffer) else None,
+            **buffer_stats(model, "ep_length_mean", 1),
             "checkpoint": str(out / FINAL_NAME),
         }
     finally:
         env.close()
+    return write_metrics(out, metrics, "ppo")
+
+
+def buffer_stats(model: Any, length_key: str, length_digits: int) -> dict[str, Any]:
+    """The episodes in SB3's info buffer: their count, mean reward, mean length (``length_key``)
+    and success rate (``None`` where there are none)."""
+    eps = list(model.ep_info_buffer)
+    succ = list(model.ep_success_buffer)
+    return {
+        "episodes_in_buffer": len(eps),
+        "ep_reward_mean": round(float(np.mean([e["r"] for e in eps])), 4) if eps else None,
+        length_key: round(float(np.mean([e["l"] for e in eps])), length_digits) if eps else None,
+        "success_rate": round(float(np.mean(succ)), 4) if succ else None,
+    }
+
+
+def write_metrics(out: Path, metrics: dict[str, Any], task: str) -> dict[str, Any]:
+    """Write ``out/metrics.json``, log it under ``task``; return ``metrics``."""
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    log.info("ppo: %s", json.dumps(metrics))
+    log.info("%s: %s", task, json.dumps(metrics))
     return metrics
 
 
