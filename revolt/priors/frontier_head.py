@@ -43,7 +43,7 @@ from revolt.core.exploration import FrontierValueProvider
 from revolt.errors import ConfigError
 from revolt.priors.checkpoint import CheckpointError, CheckpointNotFound
 from revolt.priors.frontier_data import FrontierSamples, encode
-from revolt.priors.frontier_value import door_gap
+from revolt.priors.frontier_value import door_gap, frontier_evidence
 from revolt.types import AgentContext
 
 FORMAT = "revolt-frontier-head"
@@ -298,17 +298,8 @@ class HeadFrontierValue(FrontierValueProvider):
 
     def evidence(self, point: np.ndarray, direction: np.ndarray, objs: Sequence[tuple[str, np.ndarray]]
                  ) -> tuple[list[str], list[str]]:
-        """``(A_f, B_f)`` exactly as ``PriorFrontierValue.evidence``."""
-        around, beyond = [], []
-        d = np.asarray(direction, dtype=np.float64)
-        for cat, pos in objs:
-            v = pos - point
-            r = float(np.hypot(v[0], v[1]))
-            if float(v @ d) > 0 and r <= self.beyond_radius_m:
-                beyond.append(cat)
-            elif float(v @ d) <= 0 and r <= self.around_radius_m:
-                around.append(cat)
-        return around, beyond
+        """``(A_f, B_f)`` exactly as ``PriorFrontierValue.evidence`` (:func:`frontier_evidence`)."""
+        return frontier_evidence(point, direction, objs, self.around_radius_m, self.beyond_radius_m)
 
     def value(self, points_xy: np.ndarray, directions_xy: np.ndarray) -> np.ndarray:
         if self.target is None:

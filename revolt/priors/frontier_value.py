@@ -50,7 +50,7 @@ from revolt.core.prior import Prior
 from revolt.errors import ConfigError
 from revolt.types import AgentContext
 
-__all__ = ["target_given_label", "door_gap", "frontier_label_distribution", "frontier_value",
+__all__ = ["target_given_label", "door_gap", "frontier_evidence", "frontier_label_distribution", "frontier_value",
            "PriorFrontierValue"]
 
 
@@ -145,6 +145,23 @@ def door_gap(occupied: np.ndarray, cell_of: Callable[[np.ndarray], np.ndarray], 
     return bool(hits[0] + hits[1] <= door_width_m)
 
 
+
+def frontier_evidence(point: np.ndarray, direction: np.ndarray, objs: Sequence[tuple[str, np.ndarray]],
+                      around_radius_m: float, beyond_radius_m: float) -> tuple[list[str], list[str]]:
+    """``(A_f, B_f)`` of a frontier at ``point`` facing ``direction`` (into the unknown): the
+    categories of the objects ``(category, xy)`` within ``beyond_radius_m`` on its unknown side
+    (``(xy - point) · direction > 0``) and within ``around_radius_m`` on its free side."""
+    around, beyond = [], []
+    d = np.asarray(direction, dtype=np.float64)
+    for cat, pos in objs:
+        v = pos - point
+        r = float(np.hypot(v[0], v[1]))
+        if float(v @ d) > 0 and r <= beyond_radius_m:
+            beyond.append(cat)
+        elif float(v @ d) <= 0 and r <= around_radius_m:
+            around.append(cat)
+    return around, beyond
+
 class PriorFrontierValue(FrontierValueProvider):
     """:math:`P_f` of the module docstring as a frontier-value provider (``agent=semantic_frontier``).
 
@@ -194,17 +211,8 @@ class PriorFrontierValue(FrontierValueProvider):
 
     def evidence(self, point: np.ndarray, direction: np.ndarray, objs: Sequence[tuple[str, np.ndarray]]
                  ) -> tuple[list[str], list[str]]:
-        """``(A_f, B_f)``: the categories around and beyond the frontier."""
-        around, beyond = [], []
-        d = np.asarray(direction, dtype=np.float64)
-        for cat, pos in objs:
-            v = pos - point
-            r = float(np.hypot(v[0], v[1]))
-            if float(v @ d) > 0 and r <= self.beyond_radius_m:
-                beyond.append(cat)
-            elif float(v @ d) <= 0 and r <= self.around_radius_m:
-                around.append(cat)
-        return around, beyond
+        """``(A_f, B_f)``: the categories around and beyond the frontier (:func:`frontier_evidence`)."""
+        return frontier_evidence(point, direction, objs, self.around_radius_m, self.beyond_radius_m)
 
     def value(self, points_xy: np.ndarray, directions_xy: np.ndarray) -> np.ndarray:
         if self.target is None or self._ptl is None:
