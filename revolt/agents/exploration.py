@@ -99,8 +99,7 @@ class FrontierExploration(ExplorationStrategy):
         return best, best_j
 
     def goal_still_valid(self) -> bool:
-        goal = self.core.goal
-        return goal is not None and any(np.linalg.norm(goal - p) < 0.3 for p in self.core.frontier_goals)
+        return self.core.goal_at_frontier()
 
     def goal_cost_now(self) -> float:
         """The path distance to the current goal now (plus its provider term when it has one)."""

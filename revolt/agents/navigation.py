@@ -337,6 +337,10 @@ class NavigationCore:
                                          np.asarray(f.direction, dtype=np.float64)))
         return out
 
+    def goal_at_frontier(self, tolerance_m: float = 0.3) -> bool:
+        """Whether the current goal is still (within ``tolerance_m``) one of :attr:`frontier_goals`."""
+        return self.goal is not None and any(np.linalg.norm(self.goal - p) < tolerance_m for p in self.frontier_goals)
+
     def path_distance_at(self, xy: np.ndarray) -> float:
         """The last :attr:`dist` at an episode-frame point (``inf`` off the grid / before any)."""
         g = self.grid
