@@ -151,16 +151,21 @@ class OracleAgent(Agent):
         return self._field_list[r][c]
 
     def _free_move(self, x: float, y: float, yaw: float) -> tuple[float, float] | None:
-        """The end of a forward step if it does not collide (the simulator's ``NavGrid.move``
-        rule: samples every half cell along the segment), else ``None``."""
+        """The end of a forward step if it does not collide, else ``None``: the simulator's
+        ``NavGrid.move`` rule to the last bit (the same samples: their count from the segment's
+        float length, which is not always ``forward_step_m`` — ``0.25`` can come out as
+        ``0.2500000000000001``, one sample more — and ``numpy.linspace``'s ``i * (1 / (n - 1))``
+        fractions), so a step it calls free is never a collision in the simulator."""
         g = self.grid
         bx, by = x + self.step_m * math.cos(yaw), y + self.step_m * math.sin(yaw)
         r = g.resolution_m
-        n = int(math.ceil(self.step_m / (0.5 * r))) + 1
+        dx, dy = bx - x, by - y
+        n = int(math.ceil(math.hypot(dx, dy) / (0.5 * r))) + 1
+        frac = 1.0 / (n - 1) if n > 1 else 0.0
         ox, oy, nav, rows, cols = self._ox, self._oy, self._nav_list, self._rows, self._cols
         for i in range(1, n):
-            t = i / (n - 1)
-            px, py = x + t * (bx - x), y + t * (by - y)
+            t = 1.0 if i == n - 1 else i * frac
+            px, py = x + t * dx, y + t * dy
             ci, ri = int(math.floor((px - ox) / r)), int(math.floor((py - oy) / r))
             if not (0 <= ri < rows and 0 <= ci < cols) or not nav[ri][ci]:
                 return None

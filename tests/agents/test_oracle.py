@@ -44,3 +44,36 @@ def test_oracle_without_the_simulator_says_so():
     with pytest.raises(OracleError, match="needs AgentContext.oracle"):
         OracleAgent().reset(ctx)
     assert OracleAgent.uses_oracle
+
+
+def test_oracle_forward_test_is_the_simulators_move_to_the_last_bit(sim):
+    """A forward step the oracle's lattice calls free must not collide in the simulator: the same
+    samples as ``NavGrid.move`` (whose count comes from the segment's float length — 0.25 m can be
+    0.2500000000000001 — one sample more than ``forward_step_m`` gives). The old count left the
+    oracle pushing into a wall corner for hundreds of steps (test_000021_0004)."""
+    ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "o3")
+    sim.reset(ep)
+    ag = OracleAgent()
+    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
+                          agent_radius_m=sim.agent_radius_m, oracle=sim, success_distance_m=0.1))
+    g = sim.navgrid
+    rng = np.random.default_rng(0)
+    free = np.argwhere(g.navigable)
+    # poses on navigable cells next to a blocked one (where a sample more or less matters)
+    edge = [rc for rc in free[rng.permutation(len(free))[:6000]]
+            if not g.navigable[max(rc[0] - 3, 0):rc[0] + 4, max(rc[1] - 3, 0):rc[1] + 4].all()]
+    assert len(edge) > 500
+    checked = blocked = 0
+    for r, c in edge:
+        x, y = g.cell_to_world(np.array([r, c])) + rng.uniform(-0.02, 0.02, 2)
+        for _ in range(3):
+            yaw = float(rng.uniform(-math.pi, math.pi))
+            end = (x + ag.step_m * math.cos(yaw), y + ag.step_m * math.sin(yaw))
+            moved, collided = g.move((x, y), end)
+            mine = ag._free_move(float(x), float(y), yaw)
+            assert (mine is None) == collided, (x, y, yaw)
+            if mine is not None:
+                assert mine == pytest.approx(tuple(moved), abs=0.0)
+            checked += 1
+            blocked += int(collided)
+    assert checked > 1500 and 0 < blocked < checked
