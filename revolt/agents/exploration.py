@@ -26,8 +26,10 @@ import numpy as np
 
 from revolt.agents.navigation import ExplorationStrategy, FrontierPoint
 from revolt.core import ControlStatus, FrontierValueProvider, Planner, Prior, Reasoner
+from revolt.core.reasoner import Decision
 from revolt.planners.graph_types import Ghost
 from revolt.topograph import NodeType, TopoGraph
+from revolt.errors import ConfigError
 from revolt.types import AgentContext, Pose2D
 
 
@@ -107,6 +109,10 @@ class FrontierExploration(ExplorationStrategy):
         return self.core.path_distance_at(self.core.goal) + self._penalty.get(_key(self.core.goal), 0.0)
 
 
+#: how long :class:`GraphExploration` keeps a sub-goal (its ``commit``)
+COMMIT_MODES = ("reached", "frontier")
+
+
 def _key(xy: np.ndarray) -> tuple[int, int]:
     return int(round(float(xy[0]) * 1000)), int(round(float(xy[1]) * 1000))
 
@@ -117,9 +123,16 @@ class GraphExploration(ExplorationStrategy):
     Whenever a goal is due: the ``planner`` builds its local graph, its black ghosts are
     replaced by the grid's frontier clusters (``ghosts=frontier``), the topological graph fuses
     it, and the ``reasoner`` picks a node (ω from the ``prior``, path lengths on the grid as
-    ``L_dis`` with ``distance=geodesic``). The current node is kept unless a new one's score
-    beats it by ``switch_margin``. With no node left: the ``fallback`` frontier choice, then the
-    ``revisit_types``; then STOP. See :class:`revolt.agents.revolt.ReVoLTAgent` for the options.
+    ``L_dis`` with ``distance=geodesic``). With no node left: the ``fallback`` frontier choice,
+    then the ``revisit_types``; then STOP. See :class:`revolt.agents.revolt.ReVoLTAgent` for the
+    options.
+
+    ``commit`` says how long a sub-goal is kept: ``reached``: until the controller reaches or
+    fails it (the core's hysteresis compares the new score with the old in metres, which a
+    score never beats); ``frontier``: while its frontier is still there (the black ghost
+    nearest the goal within ``follow_radius_m``: a frontier's ghost is re-made whenever its
+    cluster changes) and no new node's score beats the goal's score *now*
+    (:meth:`Reasoner.score`) by ``switch_margin``; a goal whose frontier was seen is dropped.
     """
 
     #: a sub-goal that vanished from the graph within this of the robot counts as reached
@@ -131,7 +144,15 @@ class GraphExploration(ExplorationStrategy):
                  graph_kwargs: dict[str, Any], switch_margin: float, subgoal_types: Sequence[str] | None,
                  geodesic: bool, ghosts: str, ghost_cost: str, look_value: float | None, look_turns: int,
                  look_radius_m: float, revisit_types: Sequence[NodeType],
-                 frontier_value: FrontierValueProvider | None = None) -> None:
+                 frontier_value: FrontierValueProvider | None = None, commit: str = "reached",
+                 follow_radius_m: float = 0.5) -> None:
+        if commit not in COMMIT_MODES:
+            raise ConfigError(f"must be one of {', '.join(COMMIT_MODES)}", field="agent.commit", value=commit)
+        if not float(follow_radius_m) > 0:
+            raise ConfigError("must be > 0", field="agent.follow_radius_m", value=follow_radius_m)
+        self.commit = commit
+        self.follow_radius_m = float(follow_radius_m)
+        self.core_hysteresis = commit == "reached"
         self.planner = planner
         self.reasoner = reasoner
         self.prior = prior
@@ -185,6 +206,8 @@ class GraphExploration(ExplorationStrategy):
             self.planner.reset(context)
             self.graph = TopoGraph(**self.graph_kwargs)
         self.goal_node = None
+        self.goal_level1: int | None = None
+        self.goal_is_ghost = False
         self.goal_score = -math.inf
         self.goal_omega: float | None = None
         self._looks: list[np.ndarray] = []
@@ -241,6 +264,7 @@ class GraphExploration(ExplorationStrategy):
         """Planner → topological graph → reasoner (the class docstring)."""
         assert self.graph is not None
         core = self.core
+        prev = self._current_goal()
         self._settle_goal(pose)
         fresh = self.geodesic or self.ghost_source == "frontier"
         if fresh:
@@ -253,8 +277,13 @@ class GraphExploration(ExplorationStrategy):
             self._drop_stale_ghosts(local.ghosts)
             if self.frontier_value is not None:
                 self._value_ghosts()
-        dec = self.reasoner.select(self.graph, pose.xy, candidate_types=self.subgoal_types,
-                                   distance_fn=self._map_distances if self.geodesic else None)
+        dist_fn = self._map_distances if self.geodesic else None
+        follow = self._follow(prev) if prev is not None else None
+        dec = self.reasoner.select(self.graph, pose.xy, candidate_types=self.subgoal_types, distance_fn=dist_fn)
+        if follow is not None and (dec is None or dec.level1 != follow):  # commit=frontier: keep it?
+            cur = self.reasoner.score(self.graph, follow, pose.xy, distance_fn=dist_fn)
+            if cur is not None and (dec is None or not np.isfinite(dec.score) or dec.score < cur + self.switch_margin):
+                dec = Decision(follow, follow, cur)
         if dec is None:  # no sub-goal in the graph: the frontier choice, else a place to revisit
             point, cost = self.fallback.choose(pose, core.dist if fresh else None)
             dec = self._revisit(pose) if point is None else None
@@ -268,19 +297,46 @@ class GraphExploration(ExplorationStrategy):
             self.graph.mark_failure(node)
             self.goal_node = None
             return self.fallback.choose(pose)
-        keep = (core.goal is not None and self.goal_node is not None and self.goal_node in self.graph
-                and node != self.goal_node and core.controller.status is ControlStatus.RUNNING
+        keep = (self.commit == "reached" and core.goal is not None and self.goal_node is not None
+                and self.goal_node in self.graph and node != self.goal_node
+                and core.controller.status is ControlStatus.RUNNING
                 and score <= self.goal_score + self.switch_margin)
         if keep:
             assert core.goal is not None
             core.frontier_goals = [core.goal]
             return core.goal, -self.goal_score
         self.goal_node, self.goal_score = node, score
+        self.goal_level1 = int(dec.level1)
+        self.goal_is_ghost = self.graph.node(self.goal_level1).type is NodeType.BLACK_GHOST
         if not self.graph.valued and self.prior is not None:  # a reasoner that never reads ω (random)
             self.graph.refresh_values(self.prior, core.target)
         self.goal_omega = self.graph.omega(node) if self.graph.valued else None
         core.frontier_goals = [point]
         return point, -score
+
+    def _current_goal(self) -> tuple[int, bool, np.ndarray] | None:
+        """``commit=frontier``: the sub-goal being driven to (level-1 node, whether it is a black
+        ghost, goal point), ``None`` when there is none or it is not the graph's."""
+        core = self.core
+        if (self.commit != "frontier" or self.goal_level1 is None or core.goal is None
+                or core.goal_kind != "frontier" or core.controller.status is not ControlStatus.RUNNING):
+            return None
+        return self.goal_level1, self.goal_is_ghost, core.goal.copy()
+
+    def _follow(self, prev: tuple[int, bool, np.ndarray]) -> int | None:
+        """The node that continues the previous sub-goal in the updated graph: for a black ghost the
+        ghost nearest its goal point within ``follow_radius_m`` (``None``: its frontier was seen);
+        otherwise the node itself while it is in the graph."""
+        assert self.graph is not None
+        node, ghost, point = prev
+        if not ghost:
+            return node if node in self.graph else None
+        best, best_d = None, self.follow_radius_m
+        for gid in self.graph.ids(NodeType.BLACK_GHOST):
+            d = float(np.linalg.norm(np.asarray(self.graph.node(gid).position, dtype=np.float64)[:2] - point))
+            if d <= best_d:
+                best, best_d = gid, d
+        return best
 
     def _frontier_ghosts(self, vertices: np.ndarray, pose: Pose2D) -> list[Ghost]:
         """Black ghosts from the occupancy grid's frontier clusters (see ``ghosts``)."""

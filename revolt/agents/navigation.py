@@ -90,6 +90,10 @@ class ExplorationStrategy(ABC):
     """
 
     core: "NavigationCore"
+    #: ``True``: the core keeps its current goal while :meth:`goal_still_valid` and the new
+    #: choice is not cheaper by ``switch_margin_m`` (costs in metres); ``False``: the strategy's
+    #: :meth:`choose` applies its own hysteresis and the core takes what it returns.
+    core_hysteresis: bool = True
 
     def bind(self, core: "NavigationCore") -> None:
         """Attach to the core whose map, goal and black-list this strategy reads."""
@@ -538,7 +542,8 @@ class NavigationCore:
         if need:
             self._since_choice = 0
             point, cost = self.strategy.choose(pose)
-            keep = self.goal_kind == "frontier" and self.strategy.goal_still_valid()
+            keep = (self.strategy.core_hysteresis and self.goal_kind == "frontier"
+                    and self.strategy.goal_still_valid())
             if keep and self.dist is not None:
                 cur_j = self.strategy.goal_cost_now()
                 if point is None or cost > cur_j - self.switch_margin_m:

@@ -40,7 +40,7 @@ import revolt.reasoners  # noqa: F401
 from revolt.agents.exploration import FrontierExploration, GraphExploration
 from revolt.agents.frontier import build_controller, build_detector
 from revolt.agents.navigation import CoreState, NavigationCore, core_options
-from revolt.core import Agent
+from revolt.core import Agent, FrontierValueProvider
 from revolt.errors import ConfigError
 from revolt.planners.grid import GridPlanner
 from revolt.priors.frontier_value import PriorFrontierValue
@@ -89,6 +89,16 @@ class ReVoLTAgent(CoreState, Agent):
             ``around_radius_m``, ``door_width_m``, ``open_new_region``) that values each black
             ghost by the :math:`P_f` of its frontier, from this agent's remembered objects and
             occupancy grid (needs ``ghosts=frontier`` and a prior).
+        value: where that :math:`P_f` comes from: ``prior`` (the ``PriorFrontierValue`` above)
+            or ``head`` (the trained frontier-value head,
+            :class:`~revolt.priors.frontier_head.HeadFrontierValue`, ``head_checkpoint``; the
+            radii of ``frontier_value`` apply, ``open_new_region`` does not).
+        head_checkpoint: ``value: head``'s checkpoint (``None`` = the shipped one).
+        commit: how long a sub-goal is kept (:class:`~revolt.agents.exploration.GraphExploration`):
+            ``reached`` (until the controller reaches or fails it) or ``frontier`` (while its
+            frontier is there and no node's score beats its current score by ``switch_margin``).
+        follow_radius_m: ``commit: frontier``: the black ghost this close to the goal point
+            continues it after its frontier cluster changed, metres.
         grid: keyword arguments of the agent's own grid planner (its occupancy grid).
         size_weight, size_cap_m, turn_weight_m: the fallback frontier choice's cost terms
             (as ``agent=frontier``; also ``ghost_cost=frontier``).
@@ -120,6 +130,10 @@ class ReVoLTAgent(CoreState, Agent):
         look_radius_m: float = 1.5,
         revisit_types: Sequence[str] | None = ("clique", "vertex"),
         frontier_value: dict[str, Any] | None = None,
+        value: str = "prior",
+        head_checkpoint: str | None = None,
+        commit: str = "reached",
+        follow_radius_m: float = 0.5,
         grid: dict[str, Any] | None = None,
         size_weight: float = 0.5,
         size_cap_m: float = 3.0,
@@ -162,7 +176,9 @@ class ReVoLTAgent(CoreState, Agent):
         self.planner = PLANNERS.build(dict(planner))            # the paper's local graph
         self.reasoner = REASONERS.build(dict(reasoner), seed=self.seed_value)
         self.prior = PRIORS.build(dict(prior)) if prior else None
-        self.frontier_value: PriorFrontierValue | None = None
+        if value not in ("prior", "head"):
+            raise ConfigError("must be 'prior' or 'head'", field="agent.value", value=value)
+        self.frontier_value: FrontierValueProvider | None = None
         if dict(graph or {}).get("ghost_value") == "frontier":
             if ghosts != "frontier":
                 raise ConfigError("graph.ghost_value=frontier needs agent.ghosts=frontier (one ghost per frontier)",
@@ -170,8 +186,15 @@ class ReVoLTAgent(CoreState, Agent):
             if self.prior is None:
                 raise ConfigError("graph.ghost_value=frontier needs a prior (e.g. prior=revolt)", field="prior",
                                   value=prior)
+            fv = dict(frontier_value or {})
             try:
-                self.frontier_value = PriorFrontierValue(self.prior, **dict(frontier_value or {}))
+                if value == "head":
+                    from revolt.priors.frontier_head import HeadFrontierValue
+
+                    fv.pop("open_new_region", None)  # the head learned pi_f from data
+                    self.frontier_value = HeadFrontierValue(head_checkpoint, **fv)
+                else:
+                    self.frontier_value = PriorFrontierValue(self.prior, **fv)
             except TypeError as e:
                 raise ConfigError(f"unknown key ({e})", field="agent.frontier_value", value=frontier_value) from e
         self.exploration = GraphExploration(
@@ -180,7 +203,8 @@ class ReVoLTAgent(CoreState, Agent):
             subgoal_types=None if subgoal_types is None else list(subgoal_types),
             geodesic=distance == "geodesic", ghosts=ghosts, ghost_cost=ghost_cost, look_value=look_value,
             look_turns=look_turns, look_radius_m=look_radius_m,
-            revisit_types=tuple(NodeType(t) for t in (revisit_types or ())), frontier_value=self.frontier_value)
+            revisit_types=tuple(NodeType(t) for t in (revisit_types or ())), frontier_value=self.frontier_value,
+            commit=commit, follow_radius_m=follow_radius_m)
         self.core = NavigationCore(self.detector, self.controller, self.grid_planner, self.exploration,
                                    name=self.name, **core_options(locals()))
         if self.frontier_value is not None:

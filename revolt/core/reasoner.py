@@ -57,6 +57,20 @@ class Reasoner(ABC):
     def seed(self, seed: int) -> None:
         """Reseed any random choice (default: nothing to seed)."""
 
+    def score(
+        self,
+        graph: Any,
+        node_id: int,
+        position_xy: Sequence[float] | np.ndarray,
+        *,
+        distance_fn: DistanceFn | None = None,
+    ) -> float | None:
+        """This reasoner's score of one vertex/clique-level node now, on the scale of
+        :attr:`Decision.score` (higher is better), with the agent at ``position_xy``
+        (``distance_fn`` as in :meth:`select`); ``None`` where the reasoner has no score to
+        compare (default). An agent's hysteresis compares it with a new decision's score."""
+        return None
+
     @abstractmethod
     def select(
         self,

@@ -256,6 +256,27 @@ class GraphReasoner(Reasoner):
             return row, score
         return k, float(prev[0])
 
+    def score(self, graph: TopoGraph, node_id: int, position_xy: Sequence[float] | np.ndarray, *,
+              distance_fn: DistanceFn | None = None) -> float | None:
+        """The chooser's score (:meth:`_scores`) of ``node_id`` now; ``None`` when it is no node
+        of ``graph``'s tree or the chooser has no score."""
+        if self.target is None:
+            raise RuntimeError(f"reasoner {self.kind}: call reset(target, prior) before score()")
+        st = self._tree(graph)
+        k = st.index.get(int(node_id))
+        if k is None:
+            return None
+        pos = np.asarray(position_xy, dtype=np.float64).reshape(-1)[:2]
+        own = self.distance
+        if distance_fn is not None:
+            self.distance = "geodesic"
+        self._distance_fn = distance_fn
+        try:
+            s = self._scores(graph, st, np.array([k]), pos)
+        finally:
+            self.distance, self._distance_fn = own, None
+        return None if s is None else float(s[0])
+
     @staticmethod
     def _outside(graph: TopoGraph, node_id: int, cur: int | None) -> bool:
         return cur is not None and not graph.is_descendant(node_id, cur)

@@ -67,11 +67,22 @@ def test_each_black_ghost_gets_the_p_f_of_its_frontier(sim):
 
 
 def test_shipped_revolt_i_and_ablations_value_ghosts_by_p_f_and_bad_combinations_are_config_errors():
-    for overrides in (("experiment=revolt_i",), ("experiment=revolt_c",), ("experiment=revolt_i_small",),
-                      ("ablation=no_bonus",), ("experiment=ablation", "ablation=no_priors")):
+    from revolt.priors.frontier_head import HeadFrontierValue
+
+    # the learnt P_f (the frontier head) where the learnt prior is used; the ablations that take the
+    # learnt relations away (no priors, counting) value ghosts by their own prior's P_f
+    for overrides, kind in ((("experiment=revolt_i",), HeadFrontierValue),
+                            (("experiment=revolt_c",), HeadFrontierValue),
+                            (("experiment=revolt_i_small",), HeadFrontierValue),
+                            (("ablation=no_bonus",), HeadFrontierValue),
+                            (("experiment=ablation", "ablation=no_distance"), HeadFrontierValue),
+                            (("experiment=ablation", "ablation=full"), HeadFrontierValue),
+                            (("experiment=ablation", "ablation=no_priors"), PriorFrontierValue),
+                            (("experiment=ablation", "ablation=cooccurrence"), PriorFrontierValue)):
         ag = agent_from_yaml(overrides)
-        assert isinstance(ag.frontier_value, PriorFrontierValue), overrides
+        assert isinstance(ag.frontier_value, kind), overrides
         assert ag.exploration.graph_kwargs["ghost_value"] == "frontier"
+        assert ag.exploration.commit == "frontier", overrides
     assert revolt_agent().frontier_value is None  # agent=revolt alone: TopoGraph's default, region
     with pytest.raises(ConfigError, match="agent.ghosts"):
         revolt_agent(graph={"ghost_value": "frontier"}, ghosts="planner")

@@ -31,6 +31,13 @@ graph:                      # TopoGraph keyword arguments (merge radii, governed
 frontier_value: null        # ghost_value=frontier: PriorFrontierValue keyword arguments (beyond_radius_m,
                             # around_radius_m, door_width_m, open_new_region); null = its defaults
                             # (3.0, 3.0, 1.4, 0.3: agent=semantic_frontier's)
+value: prior                # ghost_value=frontier's P_f from: prior (PriorFrontierValue of the prior group) |
+                            # head (the trained frontier-value head, docs/priors.md; open_new_region unused)
+head_checkpoint: null       # value=head: the head checkpoint (null = revolt/assets/priors/frontier_head.pt)
+commit: reached             # how long a sub-goal is kept: reached = until the controller reaches or fails it |
+                            # frontier = while its frontier is there (the ghost within follow_radius_m of the
+                            # goal continues it) and no node's score beats its current score by switch_margin
+follow_radius_m: 0.5        # commit=frontier: a black ghost this close to the goal point continues it, metres
 grid:                       # the agent's own occupancy grid (watchdog + fallback when the graph is empty)
   resolution_m: 0.05        # grid cell, metres
   stride: 2                 # depth pixels used, every stride-th

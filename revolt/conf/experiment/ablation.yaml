@@ -15,7 +15,9 @@ eval:
   mode: independent
 agent:
   graph:
-    ghost_value: frontier   # as experiment=revolt_i (each ablation= preset sets it too)
+    ghost_value: frontier   # as experiment=revolt_i (each ablation= preset sets these too)
+  value: head
+  commit: frontier
 hydra:
   sweeper:
     params:

@@ -18,3 +18,5 @@ eval:
 agent:
   graph:
     ghost_value: frontier   # each black ghost's ω = P_f of its own frontier (chosen on val, docs/reasoner.md)
+  value: head               # ... P_f from the trained frontier-value head (calibrated; docs/priors.md)
+  commit: frontier          # a sub-goal is kept while its frontier is there, unless beaten by switch_margin
