@@ -15,11 +15,12 @@ from revolt.bench import benchmark
 def bench_agent(cfg: DictConfig) -> dict[str, Any]:
     """Time ``agent.act(obs)`` only (the simulator's ``step`` is outside the timer; wall clock and
     the thread's CPU time, with numpy/torch on one thread as in an evaluation worker) for the
-    full ReVoLT agent (semantic detector, shipped priors, UCT, Voronoi planner, A* controller)
-    over a few val episodes.
+    shipped ReVoLT-i (``experiment=revolt_i``: realistic detector, shipped priors and frontier
+    head, UCT, Voronoi planner, A* controller) over a few val episodes.
 
     Parameters (``agent.*`` on the command line, e.g. ``+agent.episodes=8``): ``episodes`` (4),
-    ``houses`` (4), ``data_dir`` (a temporary folder).
+    ``houses`` (4), ``max_steps`` (500), ``data_dir`` (a temporary folder), ``overrides`` (the eval config overrides
+    that make the agent; ``[experiment=revolt_i]``, e.g. ``'+agent.overrides=[agent=revolt]'``).
     """
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
@@ -33,10 +34,11 @@ def bench_agent(cfg: DictConfig) -> dict[str, Any]:
 
     p = dict(cfg.get("agent", {}) or {})
     n_eps, houses = int(p.get("episodes", 4)), int(p.get("houses", 4))
+    max_steps = int(p.get("max_steps", 500))
     load_plugins()
     GlobalHydra.instance().clear()
     with initialize_config_module("revolt.conf", version_base="1.3"):
-        ecfg = compose("eval", ["agent=revolt"])
+        ecfg = compose("eval", [str(o) for o in p.get("overrides", ["experiment=revolt_i"])])
     GlobalHydra.instance().clear()
     data_dir = p.get("data_dir") or tempfile.mkdtemp(prefix="revolt-bench-agent-")
     episodes = load_episodes(ensure_split(data_dir, "val", houses, max(1, -(-n_eps // houses))))[:n_eps]
@@ -49,7 +51,7 @@ def bench_agent(cfg: DictConfig) -> dict[str, Any]:
         agent.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
                                  agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
                                  episode_id=ep.episode_id, scene_id=ep.scene_id))
-        for _ in range(500):
+        for _ in range(max_steps):
             t0, c0 = time.perf_counter(), time.thread_time()
             a = agent.act(obs)
             times.append(time.perf_counter() - t0)
@@ -61,6 +63,7 @@ def bench_agent(cfg: DictConfig) -> dict[str, Any]:
     ms = np.asarray(times) * 1e3
     cpu_ms = np.asarray(cpu) * 1e3
     return {
+        "agent": " ".join(str(o) for o in p.get("overrides", ["experiment=revolt_i"])),
         "episodes": len(episodes),
         "steps": int(len(ms)),
         "decision_ms_median": round(float(np.median(ms)), 2),

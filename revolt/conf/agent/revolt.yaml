@@ -5,7 +5,8 @@
 # Every key below is a constructor parameter and its default there is the value here.
 #   revolt-eval agent=revolt reasoner=uct planner=voronoi prior=revolt
 type: revolt
-switch_margin: 0.1          # a new node must beat the current sub-goal's score by this to replace it
+switch_margin: 0.1          # a new node must beat the current sub-goal's score by this to replace it (commit=frontier:
+                            # its score now; commit=reached: its score when chosen)
 subgoal_types: [black_ghost]  # node types picked as sub-goals (select's candidate_types; null =
                             # the reasoner's): vertices and cliques stay in the tree as structure and
                             # value; going to them measured worse (docs/results.md)
@@ -53,7 +54,8 @@ max_target_failures: 4      # a target the controller failed to reach this often
 retry_after_steps: 20       # after a failure, explore failures x this many steps before trying it again
 target_patience_steps: 6    # STOP within give_up_distance_m once the target distance has not shrunk for this many steps
 watch_steps: 10             # no net motion over this many steps triggers a recovery manoeuvre
-switch_margin_m: 1.0        # the fallback frontier goal is replaced only by one this much cheaper, metres
+switch_margin_m: 1.0        # the core keeps its goal unless a new one is this much cheaper, metres (commit=frontier:
+                            # fallback frontier goals only; the graph strategy applies switch_margin itself)
 unknown_cost: 1.5           # path cost factor of unknown cells in the grid's path lengths (free = 1)
 min_frontier_cells: 5       # smaller frontier clusters are ignored (black ghosts and the fallback), cells
 size_weight: 0.5            # fallback frontier cost (as agent=frontier; also ghost_cost=frontier): metres of
