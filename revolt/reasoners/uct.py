@@ -8,9 +8,10 @@ exploration value.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 from abc import abstractmethod
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -163,6 +164,19 @@ class GraphReasoner(Reasoner):
         pos = np.asarray(position_xy, dtype=np.float64).reshape(-1)[:2]
         return st.ids[self._candidate_rows(st, pos)].tolist()
 
+    @contextlib.contextmanager
+    def _call_distance(self, distance_fn: DistanceFn | None) -> Iterator[None]:
+        """For one call: ``distance_fn`` (the caller's path lengths) makes the distance term
+        ``geodesic``; the reasoner's own mode is restored after."""
+        own = self.distance
+        if distance_fn is not None:
+            self.distance = "geodesic"
+        self._distance_fn = distance_fn
+        try:
+            yield
+        finally:
+            self.distance, self._distance_fn = own, None
+
     def select(
         self,
         graph: TopoGraph,
@@ -176,16 +190,14 @@ class GraphReasoner(Reasoner):
         kept as :attr:`last_decision`). ``candidate_types`` replaces the reasoner's own for
         this call; ``distance_fn`` (the caller's path lengths) makes the distance term
         ``geodesic`` for this call (see :class:`revolt.core.Reasoner`)."""
-        own_types, own_distance = self.candidate_types, self.distance
+        own_types = self.candidate_types
         if candidate_types is not None:
             self.candidate_types = self._parse_types(candidate_types)
-        if distance_fn is not None:
-            self.distance = "geodesic"
-        self._distance_fn = distance_fn
         try:
-            return self._select(graph, position_xy)
+            with self._call_distance(distance_fn):
+                return self._select(graph, position_xy)
         finally:
-            self.candidate_types, self.distance, self._distance_fn = own_types, own_distance, None
+            self.candidate_types = own_types
 
     def _parse_types(self, candidate_types: Any) -> tuple[NodeType, ...]:
         names = [t.value for t in LEVEL1_TYPES]
@@ -267,14 +279,8 @@ class GraphReasoner(Reasoner):
         if k is None:
             return None
         pos = np.asarray(position_xy, dtype=np.float64).reshape(-1)[:2]
-        own = self.distance
-        if distance_fn is not None:
-            self.distance = "geodesic"
-        self._distance_fn = distance_fn
-        try:
+        with self._call_distance(distance_fn):
             s = self._scores(graph, st, np.array([k]), pos)
-        finally:
-            self.distance, self._distance_fn = own, None
         return None if s is None else float(s[0])
 
     @staticmethod
@@ -466,14 +472,8 @@ class UCTReasoner(GraphReasoner):
         ``penalty`` (``L_dis``), ``n``, ``N`` and ``value`` (``distance_fn`` as in :meth:`select`)."""
         st = self._prepare(graph)
         pos = np.asarray(position_xy, dtype=np.float64).reshape(-1)[:2]
-        own = self.distance
-        if distance_fn is not None:
-            self.distance = "geodesic"
-        self._distance_fn = distance_fn
-        try:
+        with self._call_distance(distance_fn):
             t = self._terms(graph, st, np.array([st.index[int(node_id)]]), pos)
-        finally:
-            self.distance, self._distance_fn = own, None
         return {k: float(v[0]) for k, v in t.items()}
 
     def value(self, graph: TopoGraph, node_id: int, position_xy: Sequence[float] | np.ndarray, *,
@@ -489,12 +489,6 @@ class UCTReasoner(GraphReasoner):
         rows = self._candidate_rows(st, pos)
         if not len(rows):
             return {}
-        own = self.distance
-        if distance_fn is not None:
-            self.distance = "geodesic"
-        self._distance_fn = distance_fn
-        try:
+        with self._call_distance(distance_fn):
             t = self._terms(graph, st, rows, pos)
-        finally:
-            self.distance, self._distance_fn = own, None
         return {int(i): float(v) for i, v in zip(st.ids[rows], t["value"])}
