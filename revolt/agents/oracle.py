@@ -55,7 +55,9 @@ class OracleAgent(Agent):
             path length first, then fewer turns).
         heuristic_weight: :math:`\\gamma` (1: :math:`D` slightly over-estimates, so the search is
             focused and within a few per cent of the lattice optimum; < 1 searches far more).
-        max_expansions: A* budget per plan; beyond it the way-point follower is used.
+        max_expansions: A* budget per plan; beyond it the way-point follower is used (250,000:
+            a 32 m episode through two narrow doors needed ~150,000; 60,000 left the agent
+            to the follower there).
         key_resolution_m: lattice poses closer than this (same heading) count as one, metres.
         seed: unused (the oracle is deterministic).
     """
@@ -63,7 +65,7 @@ class OracleAgent(Agent):
     #: The runner gives ``AgentContext.oracle`` only to components that declare this.
     uses_oracle = True
 
-    def __init__(self, turn_cost_m: float = 0.002, heuristic_weight: float = 1.0, max_expansions: int = 60_000,
+    def __init__(self, turn_cost_m: float = 0.002, heuristic_weight: float = 1.0, max_expansions: int = 250_000,
                  key_resolution_m: float = 0.05, seed: int = 0) -> None:
         self.key_resolution_m = float(key_resolution_m)
         self.turn_cost_m = float(turn_cost_m)
@@ -95,6 +97,7 @@ class OracleAgent(Agent):
         self.plan = []
         self.replans = 0
         self._fallback = 0
+        self._detour_yaw: float | None = None  # the follower's detour heading while one is under way
 
     def debug_state(self) -> dict[str, Any]:
         return {"plan_actions": len(self.plan), "replans": self.replans}
@@ -238,6 +241,8 @@ class OracleAgent(Agent):
 
     # -- fallback: way-point following ------------------------------------------------------------
     def _follow_waypoints(self, pose: Pose2D) -> int:
+        if self._detour_yaw is not None:
+            return self._detour(pose)
         path = np.asarray(self.sim.shortest_path(pose.xy, self.targets), dtype=np.float64).reshape(-1, 2)
         if len(path) == 0:
             return int(Action.STOP)  # nowhere to go: the episode is lost either way
@@ -252,4 +257,28 @@ class OracleAgent(Agent):
         err = wrap_angle(bearing - pose.yaw)
         if abs(err) > self.turn_rad / 2:
             return int(Action.TURN_LEFT if err > 0 else Action.TURN_RIGHT)
+        if self.grid is not None and self._free_move(pose.x, pose.y, pose.yaw) is None:
+            return self._detour(pose)
+        return int(Action.MOVE_FORWARD)
+
+    def _detour(self, pose: Pose2D) -> int:
+        """Forward would collide (a corner the way-point line cuts): instead of pushing into the
+        wall for the rest of the episode, take the lattice heading whose free forward step ends
+        lowest in the distance field (turn to it, then one step), then follow again."""
+        if self._detour_yaw is None:
+            best: tuple[float, float] | None = None
+            for k in range(self.n_headings):
+                yaw = wrap_angle(pose.yaw + k * self.turn_rad)
+                nxt = self._free_move(pose.x, pose.y, yaw)
+                if nxt is not None:
+                    v = self._field_at(*nxt)
+                    if best is None or v < best[0]:
+                        best = (v, yaw)
+            if best is None:
+                return int(Action.TURN_LEFT)
+            self._detour_yaw = best[1]
+        err = wrap_angle(self._detour_yaw - pose.yaw)
+        if abs(err) > self.turn_rad / 2:
+            return int(Action.TURN_LEFT if err > 0 else Action.TURN_RIGHT)
+        self._detour_yaw = None
         return int(Action.MOVE_FORWARD)

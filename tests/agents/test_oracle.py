@@ -77,3 +77,58 @@ def test_oracle_forward_test_is_the_simulators_move_to_the_last_bit(sim):
             checked += 1
             blocked += int(collided)
     assert checked > 1500 and 0 < blocked < checked
+
+
+def test_way_point_follower_detours_instead_of_pushing_into_a_wall(sim):
+    """Where the follower faces its next way-point (within half a turn) but the forward step would
+    collide (a corner the way-point line cuts), it detours — turns to the free lattice heading
+    lowest in the distance field and steps — and moves on, instead of pushing into the wall for the
+    rest of the episode (test_000036_0000 before the fix). Poses like that are searched for on a
+    toy house; from each, the follower alone (no lattice plan) must move within a few actions."""
+    from revolt.types import Pose2D
+
+    ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "o4")
+    sim.reset(ep)
+    ag = OracleAgent(max_expansions=5)
+    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
+                          agent_radius_m=sim.agent_radius_m, oracle=sim, success_distance_m=0.1))
+    g = sim.navgrid
+    rng = np.random.default_rng(1)
+    free = np.argwhere(g.navigable)
+    found = 0
+    for r, c in free[rng.permutation(len(free))]:
+        if g.navigable[max(r - 2, 0):r + 3, max(c - 2, 0):c + 3].all():
+            continue  # not next to a wall
+        x, y = (float(v) for v in g.cell_to_world(np.array([r, c])))
+        path = np.asarray(sim.shortest_path(np.array([x, y]), ag.targets)).reshape(-1, 2)
+        nxt = next((p for p in path[1:] if np.linalg.norm(p - [x, y]) > 0.5 * ag.step_m), None)
+        if nxt is None:
+            continue
+        bearing = math.atan2(nxt[1] - y, nxt[0] - x)
+        for off in np.linspace(-0.9, 0.9, 7) * ag.turn_rad / 2:
+            yaw = bearing + float(off)
+            if ag._free_move(x, y, yaw) is not None:
+                continue  # forward is free: not the case
+            sim.set_agent_pose(Pose2D(x, y, yaw))
+            ag._detour_yaw = None
+            for _ in range(ag.n_headings):  # turns, then a free step
+                a = ag._follow_waypoints(sim.agent_pose())
+                before = sim.agent_pose().xy
+                sim.step(a)
+                assert not (a == 1 and sim.collided), "a forward into the wall"
+                if np.linalg.norm(sim.agent_pose().xy - before) > 1e-6:
+                    break
+            else:
+                raise AssertionError(f"stuck at {(x, y, yaw)}")
+            found += 1
+            break
+        if found >= 25:
+            break
+    assert found >= 5, "no corner case found on the toy house"
+
+
+def test_default_budget_is_the_configs():
+    from revolt.testing.compose import agent_from_yaml
+
+    ag = agent_from_yaml(("agent=oracle",))
+    assert ag.max_expansions == OracleAgent().max_expansions == 250_000
