@@ -178,6 +178,9 @@ class ReVoLTAgent(CoreState, Agent):
         self.prior = PRIORS.build(dict(prior)) if prior else None
         if value not in ("prior", "head"):
             raise ConfigError("must be 'prior' or 'head'", field="agent.value", value=value)
+        if value == "head" and dict(graph or {}).get("ghost_value") != "frontier":
+            raise ConfigError("agent.value=head values black ghosts by their frontier's P_f: it needs "
+                              "agent.graph.ghost_value=frontier", field="agent.value", value=value)
         self.frontier_value: FrontierValueProvider | None = None
         if dict(graph or {}).get("ghost_value") == "frontier":
             if ghosts != "frontier":

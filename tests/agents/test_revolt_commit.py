@@ -92,6 +92,8 @@ def test_bad_commit_value_and_radius_are_config_errors():
         revolt_agent(commit="frontier", follow_radius_m=0.0)
     with pytest.raises(ConfigError, match="agent.value"):
         revolt_agent(value="oracle")
+    with pytest.raises(ConfigError, match="ghost_value=frontier"):  # the head would be built and unused
+        revolt_agent(value="head")
 
 
 @pytest.fixture(scope="module")
