@@ -19,7 +19,6 @@ means) and ``metrics.json``. ``semexp.resume=PATH`` continues a saved run.
 """
 from __future__ import annotations
 
-import csv
 import logging
 import math
 import os
@@ -34,7 +33,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from revolt.errors import ConfigError
 from revolt.rl.env import ObjectNavReward
-from revolt.rl.train import _require_sb3, buffer_stats, ppo_model, vec_env_of, write_metrics
+from revolt.rl.train import (_require_sb3, buffer_stats, check_max_minutes, curve_callback, ppo_model, vec_env_of,
+                             write_metrics)
 from revolt.types import AgentContext
 
 log = logging.getLogger(__name__)
@@ -144,9 +144,7 @@ def _validate(rl: dict[str, Any]) -> None:
     if (rl["n_steps"] * rl["n_envs"]) % rl["batch_size"]:
         raise ConfigError(f"semexp.n_steps x semexp.n_envs ({rl['n_steps'] * rl['n_envs']}) must be a multiple of it",
                           field="semexp.batch_size", value=rl["batch_size"])
-    mm = rl.get("max_minutes")
-    if mm is not None and not float(mm) > 0:
-        raise ConfigError("must be > 0 (or null)", field="semexp.max_minutes", value=mm)
+    check_max_minutes(rl, "semexp")
 
 
 def specs_from_config(rl: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], ObjectNavReward]:
@@ -191,44 +189,6 @@ def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
     return model
 
 
-def _curve_callback(path: Path, env: Any, max_minutes: float | None = None) -> Any:
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class Curve(BaseCallback):
-        """One ``curve.csv`` row per rollout; stops the run after ``max_minutes`` of wall time."""
-
-        def _on_training_start(self) -> None:
-            self.t0 = time.perf_counter()
-            self.stopped_early = False
-            new = not path.exists()
-            self.f = path.open("a", newline="")
-            self.w = csv.writer(self.f)
-            if new:
-                self.w.writerow(["decisions", "env_steps", "wall_s", "ep_rew_mean", "ep_len_mean", "success_rate",
-                                 "episodes"])
-
-        def _on_rollout_end(self) -> None:
-            eps = list(self.model.ep_info_buffer)
-            succ = list(self.model.ep_success_buffer)
-            low = int(sum(env.get_attr("low_steps")))
-            self.w.writerow([self.num_timesteps, low, round(time.perf_counter() - self.t0, 1),
-                             round(float(np.mean([e["r"] for e in eps])), 4) if eps else "",
-                             round(float(np.mean([e["l"] for e in eps])), 2) if eps else "",
-                             round(float(np.mean(succ)), 4) if succ else "", len(eps)])
-            self.f.flush()
-
-        def _on_step(self) -> bool:
-            if max_minutes is not None and time.perf_counter() - self.t0 > 60.0 * float(max_minutes):
-                self.stopped_early = True
-                return False
-            return True
-
-        def _on_training_end(self) -> None:
-            self.f.close()
-
-    return Curve()
-
-
 def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
     """Train (or resume) the goal policy for ``steps`` goal decisions; returns metrics.json's content."""
     _require_sb3()
@@ -236,7 +196,6 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
     from stable_baselines3.common.callbacks import CheckpointCallback
 
     _validate(rl)
-    mm = rl.get("max_minutes")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if rl.get("threads"):
@@ -246,7 +205,7 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
         model = build_model(rl, env, out)
         start = int(model.num_timesteps)
         every = int(rl.get("checkpoint_every", 0) or 0)
-        curve = _curve_callback(out / "curve.csv", env, None if mm is None else float(mm))
+        curve = curve_callback(out / "curve.csv", check_max_minutes(rl, "semexp"), low_steps_of=env)
         cbs: list[Any] = [curve]
         if every:
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="semexp"))

@@ -4,11 +4,14 @@ Config: the ``rl`` block of ``conf/train.yaml`` (``conf/rl/ppo.yaml``). Writes i
 directory: ``ppo_objectnav.zip`` (the final policy, what ``agent=ppo`` loads),
 ``checkpoints/ppo_<steps>_steps.zip`` every ``rl.checkpoint_every`` env steps, ``tb/``
 (TensorBoard: ``rollout/ep_rew_mean``, ``rollout/success_rate``, losses) and
-``metrics.json`` (steps trained, wall and CPU time, env steps/s, final reward and success
-means). ``rl.resume=PATH`` continues a saved run (its step counter and optimiser state).
+``curve.csv`` (one row per rollout: env steps, wall s, the last episodes' reward / length /
+success means) and ``metrics.json`` (steps trained, wall and CPU time, env steps/s, final
+reward and success means). ``rl.resume=PATH`` continues a saved run (its step counter and
+optimiser state); ``rl.max_minutes`` stops (and saves) after that much wall time.
 """
 from __future__ import annotations
 
+import csv
 import json
 import logging
 import os
@@ -81,6 +84,63 @@ def _validate(rl: dict[str, Any]) -> None:
     if (rl["n_steps"] * rl["n_envs"]) % rl["batch_size"]:
         raise ConfigError(f"rl.n_steps x rl.n_envs ({rl['n_steps'] * rl['n_envs']}) must be a multiple of it",
                           field="rl.batch_size", value=rl["batch_size"])
+    check_max_minutes(rl, "rl")
+
+
+def check_max_minutes(rl: dict[str, Any], block: str) -> float | None:
+    """``<block>.max_minutes`` as a float (``None``: no limit); a value that is not > 0 is a ConfigError."""
+    mm = rl.get("max_minutes")
+    if mm is None:
+        return None
+    try:
+        ok = float(mm) > 0
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ConfigError("must be > 0 (or null)", field=f"{block}.max_minutes", value=mm)
+    return float(mm)
+
+
+def curve_callback(path: Path, max_minutes: float | None = None, low_steps_of: Any = None) -> Any:
+    """An SB3 callback writing one ``curve.csv`` row per rollout (steps, [low-level env steps,]
+    wall s, the info buffer's reward / length / success means, episodes in it) and stopping the
+    run after ``max_minutes`` of wall time (``.stopped_early`` says whether it did).
+    ``low_steps_of``: a vec env whose ``low_steps`` attribute counts low-level steps (the goal env)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Curve(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
+            self.stopped_early = False
+            new = not path.exists()
+            self.f = path.open("a", newline="")
+            self.w = csv.writer(self.f)
+            if new:
+                head = ["decisions", "env_steps"] if low_steps_of is not None else ["env_steps"]
+                self.w.writerow(head + ["wall_s", "ep_rew_mean", "ep_len_mean", "success_rate", "episodes"])
+
+        def _on_rollout_end(self) -> None:
+            eps = list(self.model.ep_info_buffer)
+            succ = list(self.model.ep_success_buffer)
+            row: list[Any] = [self.num_timesteps]
+            if low_steps_of is not None:
+                row.append(int(sum(low_steps_of.get_attr("low_steps"))))
+            self.w.writerow(row + [round(time.perf_counter() - self.t0, 1),
+                                   round(float(np.mean([e["r"] for e in eps])), 4) if eps else "",
+                                   round(float(np.mean([e["l"] for e in eps])), 2) if eps else "",
+                                   round(float(np.mean(succ)), 4) if succ else "", len(eps)])
+            self.f.flush()
+
+        def _on_step(self) -> bool:
+            if max_minutes is not None and time.perf_counter() - self.t0 > 60.0 * max_minutes:
+                self.stopped_early = True
+                return False
+            return True
+
+        def _on_training_end(self) -> None:
+            self.f.close()
+
+    return Curve()
 
 
 def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
@@ -135,7 +195,10 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
         model = build_model(rl, env, out)
         start = int(model.num_timesteps)
         every = int(rl.get("checkpoint_every", 0) or 0)
-        cbs = [CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="ppo")] if every else []
+        curve = curve_callback(out / "curve.csv", check_max_minutes(rl, "rl"))
+        cbs: list[Any] = [curve]
+        if every:
+            cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="ppo"))
         t0, c0 = time.perf_counter(), time.process_time()
         model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
                     tb_log_name="ppo", progress_bar=False)
@@ -143,7 +206,8 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start
         metrics = {
-            "task": "ppo", "steps_trained": done, "total_steps": int(model.num_timesteps), "n_envs": env.num_envs,
+            "task": "ppo", "steps_trained": done, "stopped_at_max_minutes": bool(curve.stopped_early),
+            "total_steps": int(model.num_timesteps), "n_envs": env.num_envs,
             "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
             "env_steps_per_s": round(done / max(wall, 1e-9), 1),
             "env_steps_per_cpu_s": round(done / max(cpu, 1e-9), 1),

@@ -1,6 +1,7 @@
 """agent=ppo end to end: a few hundred PPO steps, checkpoints, resume, and the agent evaluating episodes."""
 from __future__ import annotations
 
+import csv
 import json
 import zipfile
 
@@ -41,7 +42,15 @@ def test_training_writes_policy_checkpoints_metrics_and_tensorboard(trained):
     assert sorted(p.name for p in (out / "checkpoints").glob("*.zip")) == ["ppo_128_steps.zip", "ppo_64_steps.zip"]
     assert list((out / "tb").rglob("events.out.tfevents.*"))
     assert json.loads((out / "metrics.json").read_text())["steps_trained"] == 128
-    assert m["env_steps_per_cpu_s"] > 0
+    assert m["env_steps_per_cpu_s"] > 0 and m["stopped_at_max_minutes"] is False
+    rows = list(csv.DictReader((out / "curve.csv").open()))  # one row per rollout of 32 steps x 2 envs
+    assert [int(r["env_steps"]) for r in rows] == [64, 128] and all(float(r["wall_s"]) >= 0 for r in rows)
+
+
+def test_max_minutes_stops_and_saves_the_policy(tmp_path):
+    m = train_ppo(rl_cfg(steps=100_000, max_minutes=1e-6, checkpoint_every=0, tensorboard=False), tmp_path)
+    assert m["stopped_at_max_minutes"] is True and 0 < m["steps_trained"] < 100_000
+    assert (tmp_path / FINAL_NAME).is_file()
 
 
 def test_resume_continues_the_step_count(trained, tmp_path):
@@ -116,7 +125,9 @@ def test_a_checkpoint_for_another_image_size_is_refused(trained, tmp_path):
 
 
 @pytest.mark.parametrize("over,field", [({"steps": 0}, "rl.steps"), ({"batch_size": 48}, "rl.batch_size"),
-                                        ({"lr": -1.0}, "rl.lr"), ({"vec_env": "threads"}, "rl.vec_env")])
+                                        ({"lr": -1.0}, "rl.lr"), ({"vec_env": "threads"}, "rl.vec_env"),
+                                        ({"max_minutes": 0}, "rl.max_minutes"),
+                                        ({"max_minutes": "soon"}, "rl.max_minutes")])
 def test_bad_training_config_names_the_field(over, field, tmp_path):
     with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
         train_ppo(rl_cfg(**over), tmp_path)

@@ -1,5 +1,5 @@
 # revolt-train task=ppo — the end-to-end RGB-D PPO baseline (Stable-Baselines3; docs/learned.md).
-#   revolt-train task=ppo rl.steps=200000 rl.n_envs=2          train; run dir: ppo_objectnav.zip, checkpoints/, tb/
+#   revolt-train task=ppo rl.steps=200000 rl.n_envs=2          train; run dir: ppo_objectnav.zip, checkpoints/, tb/, curve.csv
 #   revolt-train task=ppo rl.resume=RUN/checkpoints/ppo_X_steps.zip rl.steps=100000   continue a run
 algo: ppo
 steps: 200000               # env steps to train (summed over the envs)
@@ -20,6 +20,7 @@ threads: 1                  # torch CPU threads (null = torch's default)
 seed: 0                     # seed of the policy and of the envs (env i: seed + 1000 i)
 checkpoint_every: 20000     # env steps between checkpoints (0 = only the final one)
 tensorboard: true           # TensorBoard logs under tb/
+max_minutes: null           # stop (and save) after this many minutes of wall time (null = run all steps)
 resume: null                # a saved .zip to continue (its step count and optimiser state)
 env:                        # revolt.simulators.gym_env.ProcHouseEnv arguments
   grammar: mp3d_floor       # grammar of the generated training houses
