@@ -286,6 +286,16 @@ class NavGrid:
         """
         return self._field(targets_xy)[0]
 
+    def field_distance(self, start_xy: Any, targets_xy: Any) -> float:
+        """The 8-connected distance (metres) of ``start_xy``'s cell to the nearest target: a lookup
+        in :meth:`distance_field` (one Dijkstra per target set, cached), at most
+        :attr:`GRID_DETOUR` times the any-angle :meth:`geodesic_distance` plus grid resolution.
+        ``inf`` where the start is outside the navigable cells or no target is reachable."""
+        rc = self._start_cell(start_xy)
+        if rc is None:
+            return math.inf
+        return float(self._field(targets_xy)[0][rc[0], rc[1]])
+
     def _start_cell(self, start_xy: Any) -> np.ndarray | None:
         rc = self.world_to_cell(np.asarray(start_xy, dtype=np.float64)[:2])
         if not self.in_grid(rc) or not self.navigable[rc[0], rc[1]]:

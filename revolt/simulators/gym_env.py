@@ -23,8 +23,11 @@ are drawn on the fly in a small pool of houses generated from a grammar. Spaces:
 
 Reward (habitat-lab's ObjectNav reward): the decrease of the geodesic distance to the
 nearest view point, minus a slack of 0.01 per step, plus 2.5 on success. ``STOP``
-terminates the episode (success when the geodesic distance to a view point is ≤
-``success_distance_m``); ``max_steps`` truncates it. ``info`` holds ``success``,
+terminates the episode (success when the any-angle geodesic distance to a view point is ≤
+``success_distance_m``); ``max_steps`` truncates it. ``distance="field"`` takes the shaping
+distance (and ``info["distance_to_goal"]``) from the episode's cached 8-connected distance field
+instead of an any-angle shortest path every step (a lookup instead of ≈ 6 ms of string pulling;
+up to 8 % longer than the geodesic); success is still judged on the any-angle geodesic. ``info`` holds ``success``,
 ``spl``, ``distance_to_goal``, ``episode_id``, ``object_category`` and ``collided``.
 """
 from __future__ import annotations
@@ -61,6 +64,8 @@ class ProcHouseEnv(gym.Env):
         success_distance_m: habitat's success distance, metres.
         min_geodesic_m, max_geodesic_m: geodesic bounds of generated episodes, metres.
         render_mode: ``None`` or ``"rgb_array"`` (the current RGB frame).
+        distance: ``"geodesic"`` (the any-angle geodesic every step, as habitat) or ``"field"``
+            (the 8-connected distance-field lookup for shaping; success still on the geodesic).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -80,7 +85,11 @@ class ProcHouseEnv(gym.Env):
         min_geodesic_m: float = 1.0,
         max_geodesic_m: float = 30.0,
         render_mode: str | None = None,
+        distance: str = "geodesic",
     ) -> None:
+        if distance not in ("geodesic", "field"):
+            raise ValueError(f"ProcHouseEnv: distance must be 'geodesic' or 'field', got {distance!r}")
+        self.distance = distance
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"ProcHouseEnv: render_mode must be None or 'rgb_array', got {render_mode!r}")
         cfg = {k: v for k, v in dict(simulator or {}).items() if k != "type"}
@@ -144,9 +153,16 @@ class ProcHouseEnv(gym.Env):
                 return eps[0]
         raise RuntimeError(f"ProcHouseEnv: no episode could be drawn from {self.n_houses} houses of grammar {self.grammar}")
 
-    def _distance(self) -> float:
+    def _distance(self, exact: bool = False) -> float:
+        """Distance to the nearest view point: the any-angle geodesic, or with ``distance="field"``
+        (and not ``exact``) the lookup in the view points' distance field."""
         assert self.episode is not None
-        return self.sim.geodesic_distance(self.sim.agent_pose().xy, self.episode.view_points)
+        xy = self.sim.agent_pose().xy
+        if self.distance == "field" and not exact:
+            d = self.sim.navgrid.field_distance(xy, self.episode.view_points) if self.sim.navgrid is not None else math.inf
+            if math.isfinite(d):
+                return d
+        return self.sim.geodesic_distance(xy, self.episode.view_points)
 
     def _full_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         assert self.episode is not None
@@ -187,7 +203,8 @@ class ProcHouseEnv(gym.Env):
         self._path_m += float(np.hypot(*(self.sim.agent_pose().xy - before)))
         d_prev, self._d = self._d, self._distance()
         terminated = a == Action.STOP
-        success = bool(terminated and self._d <= self.success_distance_m)
+        exact = self._d if self.distance == "geodesic" or not terminated else self._distance(exact=True)
+        success = bool(terminated and exact <= self.success_distance_m)
         delta = (d_prev - self._d) if math.isfinite(d_prev) and math.isfinite(self._d) else 0.0
         reward = float(delta - 0.01 + (2.5 if success else 0.0))
         truncated = (not terminated) and self._steps >= self.max_steps

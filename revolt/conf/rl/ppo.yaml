@@ -28,6 +28,7 @@ env:                        # revolt.simulators.gym_env.ProcHouseEnv arguments
   house_seed: 6000000       # far from the eval splits' seeds
   max_steps: 250            # steps before an episode is truncated
   success_distance_m: 0.1   # success: STOP within this of a view point, metres (as eval.success_distance_m)
+  distance: field           # shaping distance: field (the view points' cached 8-connected distance field, a lookup) | geodesic (any-angle every step, ~6 ms); success is judged on the geodesic either way
   min_geodesic_m: 1.0
   max_geodesic_m: 15.0
   simulator:                # ProcHouseSimulator arguments (as conf/simulator/prochouse.yaml)

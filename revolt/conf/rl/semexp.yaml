@@ -39,6 +39,7 @@ env:                        # revolt.simulators.gym_env.ProcHouseEnv arguments
   n_rooms: null             # rooms per house (null = the grammar's range)
   max_steps: 500            # low-level steps before an episode is truncated (as eval.max_steps)
   success_distance_m: 0.1   # as eval.success_distance_m
+  distance: field           # shaping distance: field (the view points' cached 8-connected distance field, a lookup) | geodesic (any-angle every step, ~6 ms); success is judged on the geodesic either way
   min_geodesic_m: 1.0
   max_geodesic_m: 15.0
   simulator:
