@@ -60,6 +60,58 @@ def test_success_at_a_view_point_and_truncation():
     env.close()
 
 
+def test_field_distance_shapes_from_the_distance_field_and_judges_success_on_the_geodesic():
+    from revolt.types import Pose2D
+
+    exact = gym.make("revolt/ProcHouse-v0", **SMALL).unwrapped
+    field = gym.make("revolt/ProcHouse-v0", distance="field", **SMALL).unwrapped
+    _, ie = exact.reset(seed=4)
+    _, i_f = field.reset(seed=4)
+    assert ie["episode_id"] == i_f["episode_id"]
+    grid, vp = field.sim.navgrid, field.episode.view_points
+    res, detour = grid.resolution_m, grid.GRID_DETOUR
+    rng = np.random.default_rng(0)
+    d_prev, shaped = i_f["distance_to_goal"], 0.0
+    for a in rng.choice([Action.MOVE_FORWARD, Action.TURN_LEFT, Action.MOVE_FORWARD, Action.TURN_RIGHT], 40):
+        _, re_, *_, info_e = exact.step(a)
+        _, rf, *_, info_f = field.step(a)
+        g, f = info_e["distance_to_goal"], info_f["distance_to_goal"]
+        rc = grid.world_to_cell(field.sim.agent_pose().xy)
+        assert f == pytest.approx(grid.distance_field(vp)[rc[0], rc[1]])  # the field's value at the agent's cell
+        assert g - 2 * res <= f <= g * detour + 2 * res                # an 8-connected bound of the geodesic
+        assert rf == pytest.approx(d_prev - f - 0.01)                   # shaping = the field's decrease
+        shaped, d_prev = shaped + rf + 0.01, f
+    assert shaped == pytest.approx(i_f["distance_to_goal"] - d_prev)     # telescopes: a potential
+    # success is judged on the any-angle geodesic: a STOP inside a cell whose field value is 0.1 m,
+    # at a point more than 0.1 m from every view point, fails (judged on the field it would succeed)
+    F = grid.distance_field(vp)
+    tried = 0
+    for rc in np.argwhere(np.isclose(F, 0.1)):
+        centre = grid.cell_to_world(rc)
+        for dxy in ([1, 0], [-1, 0], [0, 1], [0, -1]):
+            p = centre + 0.45 * res * np.asarray(dxy, float)
+            if grid.field_distance(p, vp) <= 0.1 + 1e-9 and grid.geodesic_distance(p, vp) > 0.1 + 1e-6:
+                field.sim.set_agent_pose(Pose2D(float(p[0]), float(p[1]), 0.0))
+                field._d = field._distance()
+                _, r, term, _, info = field.step(Action.STOP)
+                assert term and not info["success"] and r < 2.0
+                field.reset(seed=4)
+                tried += 1
+                break
+        if tried >= 3:
+            break
+    assert tried == 3
+    # at a view point a STOP succeeds in both modes
+    vp0 = vp[0]
+    for env in (exact, field):
+        env.sim.set_agent_pose(Pose2D(float(vp0[0]), float(vp0[1]), 0.0))
+        env._d = env._distance()
+        _, r, term, _, info = env.step(Action.STOP)
+        assert term and info["success"] and r > 2.0
+    with pytest.raises(ValueError, match="distance"):
+        gym.make("revolt/ProcHouse-v0", distance="euclid", **SMALL)
+
+
 def test_episodes_from_a_file(tmp_path: Path):
     path = ensure_split(tmp_path, "g", houses=1, episodes_per_house=2, n_rooms=3)
     env = gym.make("revolt/ProcHouse-v0", episodes=str(path), simulator={"width": 32, "height": 24})
