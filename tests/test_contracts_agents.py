@@ -1,9 +1,6 @@
 """The contract suites of revolt/testing/contracts over every registered reasoner, planner and agent."""
 from __future__ import annotations
 
-import functools
-import tempfile
-from pathlib import Path
 
 from revolt.testing.contracts.agent import AgentContract
 from revolt.testing.contracts.planner import PlannerContract
@@ -18,23 +15,8 @@ class TestPlanners(PlannerContract):
     pass
 
 
-@functools.cache
-def _tiny_ppo_checkpoint() -> str:
-    """A PPO policy trained for 64 steps on a tiny house (``agent=ppo`` ships no checkpoint)."""
-    from revolt.rl.train import FINAL_NAME, train_ppo
-
-    out = Path(tempfile.mkdtemp(prefix="revolt-contract-ppo-"))
-    train_ppo({"steps": 64, "n_envs": 1, "vec_env": "dummy", "lr": 3e-4, "n_steps": 32, "batch_size": 32,
-               "n_epochs": 1, "seed": 0, "checkpoint_every": 0, "threads": 1, "device": "cpu", "tensorboard": False,
-               "env": {"grammar": "default", "houses": 1, "n_rooms": 3, "max_steps": 40,
-                       "simulator": {"width": 64, "height": 48}},
-               "obs": {"width": 40, "height": 36}}, out)
-    return str(out / FINAL_NAME)
-
-
 class TestAgents(AgentContract):
-    def overrides(self, name: str) -> list[str]:
-        return [f"agent.checkpoint={_tiny_ppo_checkpoint()}"] if name == "ppo" else []
+    """Every registered agent from its shipped config (agent=ppo / semexp: the shipped policies)."""
 
 
 def test_the_example_plugin_passes_the_reasoner_contract(tmp_path):

@@ -7,11 +7,13 @@ The observation preprocessing is :func:`revolt.rl.env.policy_observation` with t
 stored in the checkpoint, so frames of any resolution are resized to what the policy saw.
 
 The checkpoint is loaded when the agent is built; a missing file or one that is not a
-policy of this task raises :class:`CheckpointError`. With ``checkpoint: null`` (the config's
-default: no checkpoint is shipped) the agent builds and the error comes at the first ``reset``.
+policy of this task raises :class:`CheckpointError`. ``checkpoint: null`` (the config's
+default) loads the shipped policy, ``revolt/assets/ppo/ppo_objectnav.zip`` (its training run:
+docs/learned.md).
 """
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -21,23 +23,40 @@ from revolt.registries import AGENTS
 from revolt.types import OBJECTNAV_CATEGORIES, AgentContext, Observations
 
 
-def load_policy(path: str | Path, device: str = "cpu") -> tuple[Any, Any]:
-    """``(model, ObsSpec)`` of a ``revolt-train task=ppo`` checkpoint, checked against this task."""
-    from revolt.rl.env import ACTIONS, ObsSpec
+#: The shipped policy (package asset), used when ``agent.checkpoint`` is null.
+SHIPPED = "ppo/ppo_objectnav.zip"
 
-    p = Path(str(path)).expanduser()
+
+def shipped_checkpoint() -> Path:
+    return Path(str(resources.files("revolt") / "assets" / SHIPPED))
+
+
+def load_sb3_ppo(path: str | Path | None, shipped: Path, what: str, task: str, device: str = "cpu") -> tuple[Any, Path]:
+    """``(model, file)``: the Stable-Baselines3 PPO saved at ``path`` (``None``: ``shipped``);
+    a missing file or one that is not an SB3 PPO raises :class:`CheckpointError` naming
+    ``agent.checkpoint`` (``what`` names the policy, ``task`` the ``revolt-train task=`` that writes it)."""
+    p = shipped if path in (None, "") else Path(str(path)).expanduser()
     if not p.is_file():
-        raise CheckpointError("no such PPO checkpoint (train one with `revolt-train task=ppo`, see docs/learned.md)",
-                              field="agent.checkpoint", value=str(p))
+        raise CheckpointError(f"no such {what} checkpoint (train one with `revolt-train task={task}`, "
+                              "see docs/learned.md)", field="agent.checkpoint", value=str(p))
     try:
         from stable_baselines3 import PPO
-    except ImportError as e:  # pragma: no cover
-        raise ImportError("agent=ppo needs Stable-Baselines3: pip install -e '.[rl]'") from e
+    except ImportError as e:  # pragma: no cover - the rl extra is installed by make venv
+        raise ImportError(f"agent={task} needs Stable-Baselines3: pip install -e '.[rl]'") from e
     try:
         model = PPO.load(str(p), device=device)
     except Exception as e:  # a zip that is not an SB3 PPO model
         raise CheckpointError(f"not a Stable-Baselines3 PPO checkpoint ({type(e).__name__}: {e})",
                               file=str(p), field="agent.checkpoint") from None
+    return model, p
+
+
+def load_policy(path: str | Path | None, device: str = "cpu") -> tuple[Any, Any]:
+    """``(model, ObsSpec)`` of a ``revolt-train task=ppo`` checkpoint (``None``: the shipped one),
+    checked against this task."""
+    from revolt.rl.env import ACTIONS, ObsSpec
+
+    model, p = load_sb3_ppo(path, shipped_checkpoint(), "PPO", "ppo", device)
     meta = getattr(model, "revolt_obs", None)
     if not isinstance(meta, dict):
         raise CheckpointError("a PPO model without the revolt observation spec (not trained by revolt-train task=ppo)",
@@ -65,7 +84,8 @@ class PPOAgent(Agent):
     """Acts with a trained PPO policy.
 
     Args:
-        checkpoint: the ``.zip`` written by ``revolt-train task=ppo`` (``ppo_objectnav.zip``).
+        checkpoint: the ``.zip`` written by ``revolt-train task=ppo`` (``ppo_objectnav.zip``;
+            null: the shipped policy).
         deterministic: take the most probable action (else sample from the policy).
         device: torch device of the policy.
         seed: seed of the sampling (the runner reseeds it per episode).
@@ -80,8 +100,7 @@ class PPOAgent(Agent):
         self.model: Any = None
         self.spec: Any = None
         self.context: AgentContext | None = None
-        if self.checkpoint not in (None, ""):
-            self._load()
+        self._load()
 
     def seed(self, seed: int) -> None:
         self._seed = int(seed)
@@ -89,9 +108,6 @@ class PPOAgent(Agent):
             self.model.set_random_seed(self._seed)
 
     def _load(self) -> None:
-        if self.checkpoint in (None, ""):
-            raise CheckpointError("agent=ppo needs a checkpoint: agent.checkpoint=PATH/ppo_objectnav.zip "
-                                  "(train one with `revolt-train task=ppo`)", field="agent.checkpoint", value=None)
         self.model, self.spec = load_policy(self.checkpoint, self.device)
         self.model.set_random_seed(self._seed)
 
@@ -110,4 +126,4 @@ class PPOAgent(Agent):
         return int(ACTIONS[int(a)])
 
     def debug_state(self) -> dict[str, Any]:
-        return {"checkpoint": str(self.checkpoint), "deterministic": self.deterministic}
+        return {"checkpoint": str(self.checkpoint or shipped_checkpoint()), "deterministic": self.deterministic}

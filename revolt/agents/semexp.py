@@ -39,6 +39,7 @@ import revolt.controllers  # noqa: F401  (registers the built-in controllers)
 import revolt.detectors  # noqa: F401  (registers the built-in detectors)
 from revolt.agents.frontier import build_controller, build_detector, grid_planner
 from revolt.agents.navigation import CoreState, ExplorationStrategy, NavigationCore, core_options
+from revolt.agents.ppo import load_sb3_ppo
 from revolt.core import Agent
 from revolt.errors import ConfigError
 from revolt.priors.checkpoint import CheckpointError
@@ -195,19 +196,7 @@ def shipped_checkpoint() -> Path:
 
 def load_goal_policy(path: str | Path | None, device: str = "cpu") -> tuple[Any, MapSpec]:
     """``(model, MapSpec)`` of a ``revolt-train task=semexp`` checkpoint (``None``: the shipped one)."""
-    p = shipped_checkpoint() if path in (None, "") else Path(str(path)).expanduser()
-    if not p.is_file():
-        raise CheckpointError("no such SemExp goal-policy checkpoint (train one with `revolt-train task=semexp`, "
-                              "see docs/learned.md)", field="agent.checkpoint", value=str(p))
-    try:
-        from stable_baselines3 import PPO
-    except ImportError as e:  # pragma: no cover
-        raise ImportError("agent=semexp needs Stable-Baselines3: pip install -e '.[rl]'") from e
-    try:
-        model = PPO.load(str(p), device=device)
-    except Exception as e:  # a zip that is not an SB3 PPO model
-        raise CheckpointError(f"not a Stable-Baselines3 PPO checkpoint ({type(e).__name__}: {e})",
-                              file=str(p), field="agent.checkpoint") from None
+    model, p = load_sb3_ppo(path, shipped_checkpoint(), "SemExp goal-policy", "semexp", device)
     meta = getattr(model, "revolt_semexp", None)
     if not isinstance(meta, dict):
         raise CheckpointError("a PPO model without the semexp map spec (not trained by revolt-train task=semexp)",

@@ -105,12 +105,19 @@ def test_missing_or_foreign_checkpoints_are_refused(tmp_path):
     other.save(str(tmp_path / "cartpole.zip"))
     with pytest.raises(CheckpointError, match="revolt observation spec"):
         PPOAgent(checkpoint=str(tmp_path / "cartpole.zip"))
-    # built without a checkpoint (the config default): the error comes at the first episode
-    agent = PPOAgent()
+
+
+def test_the_shipped_policy_is_the_config_default_and_acts():
+    from revolt.agents.ppo import shipped_checkpoint
     from revolt.types import CameraIntrinsics, CameraModel
 
-    with pytest.raises(CheckpointError, match="agent.checkpoint"):
-        agent.reset(AgentContext(target="chair", camera=CameraModel(CameraIntrinsics(64, 48, 79.0))))
+    assert shipped_checkpoint().is_file()
+    agent = PPOAgent()  # checkpoint: null = the shipped policy
+    assert agent.spec is not None and agent.debug_state()["checkpoint"] == str(shipped_checkpoint())
+    agent.reset(AgentContext(target="chair", camera=CameraModel(CameraIntrinsics(64, 48, 79.0))))
+    obs = {"rgb": np.zeros((48, 64, 3), np.uint8), "depth": np.full((48, 64), 2.0, np.float32),
+           "gps": np.zeros(2, np.float32), "compass": np.zeros(1, np.float32)}
+    assert agent.act(obs) in {int(a) for a in ACTIONS}
 
 
 def test_a_checkpoint_for_another_image_size_is_refused(trained, tmp_path):

@@ -40,8 +40,8 @@ obs:                        # what the policy sees (stored in the checkpoint; ag
   height: 60
   max_depth_m: 5.0          # depth scaled to 0..255 over [0, max_depth_m]
   gps_scale_m: 10.0         # GPS divided by this
-reward:                     # habitat-lab's ObjectNav reward
+reward:                     # habitat-lab's ObjectNav reward, plus a failed-STOP penalty
   success: 2.5              # success bonus
   slack: -0.01              # per step
   distance_weight: 1.0      # x decrease of the geodesic distance to the nearest view point
-  failed_stop: 0.0          # added to a STOP away from the goal (0 = habitat; e.g. -0.5 against the early STOP collapse)
+  failed_stop: -2.5         # added to a STOP away from the goal (habitat: 0, which collapses onto an early STOP; with gamma 0.99 a STOP is put off only if |failed_stop| > 1; docs/learned.md)
