@@ -1,7 +1,6 @@
 """The contract suites of revolt/testing/contracts over every registered reasoner, planner and agent."""
 from __future__ import annotations
 
-
 from revolt.testing.contracts.agent import AgentContract
 from revolt.testing.contracts.planner import PlannerContract
 from revolt.testing.contracts.reasoner import ReasonerContract

@@ -164,6 +164,18 @@ class ProcHouseEnv(gym.Env):
                 return d
         return self.sim.geodesic_distance(xy, self.episode.view_points)
 
+    def _success_distance(self) -> float:
+        """The any-angle geodesic at a STOP. With ``distance="field"`` it is computed only where the
+        field allows a success: the field is an 8-connected distance, so the geodesic is at least
+        ``field / GRID_DETOUR - 2 resolution`` (:meth:`NavGrid.multi_goal_path`'s bound); a STOP
+        farther than that fails without the any-angle search (≈ 0.5 s on a large house)."""
+        if self.distance == "geodesic":
+            return self._d
+        grid = self.sim.navgrid
+        if grid is not None and self._d / grid.GRID_DETOUR - 2.0 * grid.resolution_m > self.success_distance_m:
+            return math.inf
+        return self._distance(exact=True)
+
     def _full_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         assert self.episode is not None
         obs = dict(obs)
@@ -203,8 +215,7 @@ class ProcHouseEnv(gym.Env):
         self._path_m += float(np.hypot(*(self.sim.agent_pose().xy - before)))
         d_prev, self._d = self._d, self._distance()
         terminated = a == Action.STOP
-        exact = self._d if self.distance == "geodesic" or not terminated else self._distance(exact=True)
-        success = bool(terminated and exact <= self.success_distance_m)
+        success = bool(terminated and self._success_distance() <= self.success_distance_m)
         delta = (d_prev - self._d) if math.isfinite(d_prev) and math.isfinite(self._d) else 0.0
         reward = float(delta - 0.01 + (2.5 if success else 0.0))
         truncated = (not terminated) and self._steps >= self.max_steps

@@ -108,6 +108,14 @@ def test_field_distance_shapes_from_the_distance_field_and_judges_success_on_the
         env._d = env._distance()
         _, r, term, _, info = env.step(Action.STOP)
         assert term and info["success"] and r > 2.0
+    # a STOP far from every view point is judged on the field's bound, without the any-angle search
+    field.reset(seed=4)
+    calls = []
+    exact_fn = field.sim.geodesic_distance
+    field.sim.geodesic_distance = lambda *a: calls.append(a) or exact_fn(*a)
+    assert field._d > 1.0
+    _, r, term, _, info = field.step(Action.STOP)
+    assert term and not info["success"] and calls == []
     with pytest.raises(ValueError, match="distance"):
         gym.make("revolt/ProcHouse-v0", distance="euclid", **SMALL)
 
