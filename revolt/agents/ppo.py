@@ -17,6 +17,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from revolt.core import Agent
 from revolt.priors.checkpoint import CheckpointError
 from revolt.registries import AGENTS
@@ -115,13 +117,22 @@ class PPOAgent(Agent):
         if self.model is None:
             self._load()
         self.context = context
+        self._gps = np.zeros(2, np.float32)  # the last finite GPS / compass of the episode
+        self._compass = np.zeros(1, np.float32)
 
     def act(self, obs: Observations) -> int:
         from revolt.rl.env import ACTIONS, policy_observation
 
         if self.context is None:
             raise RuntimeError("agent ppo: act() before reset()")
-        x = policy_observation(obs, self.context.target, self.spec)
+        # a NaN / inf GPS or compass reading (a sensor fault) is replaced by the episode's last finite one
+        gps = np.asarray(obs["gps"], np.float32).reshape(-1)[:2]
+        compass = np.asarray(obs["compass"], np.float32).reshape(-1)[:1]
+        if gps.shape == (2,) and np.isfinite(gps).all():
+            self._gps = gps
+        if compass.shape == (1,) and np.isfinite(compass).all():
+            self._compass = compass
+        x = policy_observation({**obs, "gps": self._gps, "compass": self._compass}, self.context.target, self.spec)
         a, _ = self.model.predict(x, deterministic=self.deterministic)
         return int(ACTIONS[int(a)])
 

@@ -68,7 +68,9 @@ def policy_observation(obs: dict[str, np.ndarray], goal: str | int, spec: ObsSpe
         rgb = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
     if depth.shape[1::-1] != size:
         depth = cv2.resize(depth, size, interpolation=cv2.INTER_NEAREST)
-    d8 = np.clip(np.asarray(depth, np.float32) * np.float32(255.0 / spec.max_depth_m) + np.float32(0.5), 0, 255)
+    # a NaN depth pixel is a missing reading (0, as habitat's sensor gives); +inf is beyond range
+    depth = np.nan_to_num(np.asarray(depth, np.float32), nan=0.0, posinf=spec.max_depth_m, neginf=0.0)
+    d8 = np.clip(depth * np.float32(255.0 / spec.max_depth_m) + np.float32(0.5), 0, 255)
     rgbd = np.concatenate([rgb, d8.astype(np.uint8)[..., None]], axis=-1)
     state = np.zeros(4 + len(OBJECTNAV_CATEGORIES), np.float32)
     gps = np.asarray(obs["gps"], np.float32).reshape(-1)[:2]

@@ -47,6 +47,12 @@ def test_policy_observation_resizes_scales_depth_and_encodes_the_goal():
     np.testing.assert_allclose(st[:4], [0.3, -0.2, 0.0, 1.0], atol=1e-6)
     assert st[4 + OBJECTNAV_CATEGORIES.index("sofa")] == 1.0 and st[4:].sum() == 1.0
     assert policy_observation(obs, "unicorn", spec)["state"][4:].sum() == 0.0  # not an ObjectNav category
+    bad = depth[::2, ::2].copy()  # at the policy's size (36 x 40): no resize
+    bad[0, 0], bad[0, 1], bad[0, 2] = np.nan, np.inf, -np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a NaN cast to uint8 is undefined (numpy warns): must not happen
+        d = policy_observation({**obs, "rgb": rgb[::2, ::2], "depth": bad}, "sofa", spec)["rgbd"][..., 3]
+    assert (d[0, 0], d[0, 1], d[0, 2]) == (0, 255, 0) and d[0, 3] == 255  # missing, beyond range, missing; 5 m
 
 
 @pytest.mark.parametrize("field,value", [("width", 20), ("height", 12.5), ("max_depth_m", 0.0)])
