@@ -148,6 +148,24 @@ class House:
         """Region pairs joined by at least one door (sorted, unique)."""
         return sorted({tuple(sorted(d.regions)) for d in self.doors})  # type: ignore[misc]
 
+    def subtree(self, start: int, entered: Any = ()) -> set[int]:
+        """The part of the house first reached through a doorway into region ``start``:
+        ``start`` and every region joined to it by doors through regions not in ``entered``
+        (the regions an agent has already been in). ``start`` is part of it even if entered;
+        entered regions are never crossed (they are reached another way)."""
+        blocked = {int(r) for r in entered} - {int(start)}
+        nbrs: dict[int, list[int]] = {}
+        for a, b in self.region_adjacency():
+            nbrs.setdefault(a, []).append(b)
+            nbrs.setdefault(b, []).append(a)
+        out, todo = {int(start)}, [int(start)]
+        while todo:
+            for n in nbrs.get(todo.pop(), ()):
+                if n not in out and n not in blocked:
+                    out.add(n)
+                    todo.append(n)
+        return out
+
     # -- JSON --------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         d = {
