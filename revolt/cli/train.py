@@ -7,6 +7,7 @@ Examples::
     revolt-train mode=eval checkpoint=PATH data.test_dir=DIR
     revolt-train task=ppo rl.steps=200000         # the end-to-end PPO baseline (docs/learned.md)
     revolt-train task=frontier_head               # the frontier-value head (docs/priors.md)
+    revolt-train task=scene_graph                 # the scene-graph value, from agent rollouts (docs/priors.md)
     revolt-train task=semexp semexp.steps=2000    # the SemExp-style goal policy (docs/learned.md)
 """
 from __future__ import annotations
@@ -38,10 +39,14 @@ def main(cfg: DictConfig) -> dict:
         from revolt.priors.frontier_task import run_from_config as run_head
 
         return run_head(cfg)
+    if task == "scene_graph":
+        from revolt.priors.scene_graph_task import run_from_config as run_scene_graph
+
+        return run_scene_graph(cfg)
     if task != "priors":
         from revolt.errors import ConfigError
 
-        raise ConfigError("must be priors, ppo, semexp or frontier_head", field="task", value=task)
+        raise ConfigError("must be priors, ppo, semexp, frontier_head or scene_graph", field="task", value=task)
     from revolt.priors.train import run_from_config
 
     return run_from_config(cfg)

@@ -6,6 +6,8 @@
 #   revolt-train task=ppo rl.steps=200000                  the end-to-end PPO baseline instead (rl: conf/rl/ppo.yaml, docs/learned.md)
 #   revolt-train task=frontier_head                        the frontier-value head (the frontier block; docs/priors.md)
 #   revolt-train task=frontier_head mode=eval              its held-out table for frontier.head (null = shipped)
+#   revolt-train task=scene_graph                          the scene-graph value from agent rollouts (the scene_graph block; docs/priors.md)
+#   revolt-train task=scene_graph mode=eval                its held-out table for scene_graph.model_checkpoint (null = shipped)
 # Writes into the run dir: revolt_priors.pt, metrics.json, losses.csv, tb/ (TensorBoard).
 # This file is the one source of revolt-train's defaults (revolt.priors.train reads it for callers
 # that pass a partial dict too); a key it does not have is an error naming the key and close matches.
@@ -17,7 +19,7 @@ defaults:
   - rl@semexp: semexp       # task=semexp's settings (the semexp block, conf/rl/semexp.yaml)
 
 task_name: train
-task: priors                # priors (the relation priors, the blocks below) | ppo (the PPO baseline, the rl block) | semexp (the semexp block) | frontier_head (the frontier block)
+task: priors                # priors (the relation priors, the blocks below) | ppo (the PPO baseline, the rl block) | semexp (the semexp block) | frontier_head (the frontier block) | scene_graph (the scene_graph block)
 nets: [object, region, rollout]   # networks to train; the others come from `checkpoint`
 mode: train                 # train | eval (metrics of `checkpoint` on the test houses only)
 checkpoint: ${paths.checkpoint}   # eval: the checkpoint scored; train with a subset of nets: the rest; null = shipped
@@ -106,3 +108,30 @@ frontier:                   # task=frontier_head (revolt/priors/frontier_head.py
   open_new_region: 0.3      # the baselines' pi_f at a frontier that is no door gap (agent=semantic_frontier's)
   targets: objectnav        # categories scored: objectnav (the 21 episode targets) | all
   head: null                # mode=eval: the head checkpoint scored (null = the shipped revolt/assets/priors/frontier_head.pt)
+scene_graph:                # task=scene_graph (revolt/priors/scene_graph_task.py): P(target in the subtree beyond f) on the partial scene graph
+  train:                    # rollouts on these training houses (an eval split of its own name, generated on first use)
+    split: sg_train         # a split name beyond train/val/test (seeds from its name: disjoint from theirs)
+    houses: 50
+    episodes_per_house: 4
+    episodes: 100           # episodes per agent (the agents take turns over the split's episodes)
+  val:                      # held-out rollouts: the metrics (scene_graph_metrics.json)
+    split: val              # revolt-eval's val houses (20)
+    houses: 20
+    episodes_per_house: 10
+    episodes: 30            # per agent
+    stride: 3               # every stride-th episode of the split (spread over the houses)
+  agents:                   # name -> revolt-eval overrides of the agents whose rollouts are recorded
+    frontier: [agent=frontier]
+    revolt: [agent=revolt]
+  every: 3                  # record every this-many-th frontier valuation of an episode
+  workers: 2                # episode processes
+  bootstrap: 200            # bootstrap resamples (over houses) of the metrics' intervals
+  model:                    # revolt/priors/scene_graph_model.py
+    hidden: 96              # node / readout width
+    layers: 3               # message-passing layers (SAGE, GCN, SAGE, ...)
+    lr: 0.002               # Adam learning rate
+    batch: 64               # snapshots per batch
+    epochs: 40              # at most (early stopping on a tenth of the training houses)
+    patience: 5             # epochs without held-out gain before stopping
+    max_minutes: 20         # training wall-time cap
+  model_checkpoint: null    # mode=eval: the checkpoint scored (null = revolt/assets/priors/scene_graph.pt)
