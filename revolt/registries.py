@@ -6,7 +6,7 @@ and ``PLANNERS.get("voronoi")`` imports :mod:`revolt.planners.voronoi` on demand
 ``lazy`` tables below name each built-in's module; a name registered by another module
 of the kind's package is found by importing the package on the first miss.
 """
-from revolt.core import Agent, Controller, Detector, Planner, Prior, Reasoner, Simulator
+from revolt.core import Agent, Controller, Detector, FrontierValueProvider, Planner, Prior, Reasoner, Simulator
 from revolt.registry import Registry
 
 #: Worlds the runner drives: ``prochouse`` (embedded), ``habitat`` (plugin).
@@ -36,13 +36,22 @@ PLANNERS: Registry[Planner] = Registry(
 CONTROLLERS: Registry[Controller] = Registry(
     "controller", Controller, package="revolt.controllers",
     lazy={"astar": "revolt.controllers.astar:AStarController", "oracle": "revolt.controllers.oracle:OracleController"})
-#: Whole policies: ``revolt``, ``frontier``, ``random``, ``oracle``, ``room_oracle``, ``category_oracle``,
-#: ``semantic_frontier``, ``ppo``.
+#: P(target beyond frontier f) and the expected extra cost to reach it: ``prior``, ``head``, and the
+#: ground-truth ``room_oracle``, ``subtree_oracle``, ``category_oracle`` (docs/values.md).
+VALUES: Registry[FrontierValueProvider] = Registry(
+    "value", FrontierValueProvider, package="revolt.values",
+    lazy={"prior": "revolt.values.prior:PriorFrontierValue", "head": "revolt.values.head:HeadFrontierValue",
+          "room_oracle": "revolt.values.oracle:RoomOracleValue",
+          "subtree_oracle": "revolt.values.oracle:SubtreeOracleValue",
+          "category_oracle": "revolt.values.oracle:CategoryOracleValue"})
+#: Whole policies: ``revolt``, ``frontier``, ``random``, ``oracle``, ``room_oracle``, ``subtree_oracle``,
+#: ``category_oracle``, ``semantic_frontier``, ``ppo``.
 AGENTS: Registry[Agent] = Registry(
     "agent", Agent, package="revolt.agents",
     lazy={"revolt": "revolt.agents.revolt:ReVoLTAgent", "frontier": "revolt.agents.frontier:FrontierAgent",
           "random": "revolt.agents.random:RandomAgent", "oracle": "revolt.agents.oracle:OracleAgent",
           "room_oracle": "revolt.agents.ceiling:RoomOracleAgent",
+          "subtree_oracle": "revolt.agents.ceiling:SubtreeOracleAgent",
           "category_oracle": "revolt.agents.ceiling:CategoryOracleAgent",
           "semantic_frontier": "revolt.agents.semantic_frontier:SemanticFrontierAgent",
           "ppo": "revolt.agents.ppo:PPOAgent"})
@@ -54,5 +63,6 @@ ALL = {
     "reasoner": REASONERS,
     "planner": PLANNERS,
     "controller": CONTROLLERS,
+    "value": VALUES,
     "agent": AGENTS,
 }

@@ -10,8 +10,9 @@
   :math:`d_f` the path distance to the cluster's nearest cell, :math:`|f| r` its length (metres),
   :math:`\\lambda` = ``size_weight``, :math:`\\ell_{max}` = ``size_cap_m``, :math:`\\Delta\\theta_f`
   the turn from the robot's heading to the frontier's bearing, :math:`\\mu` = ``turn_weight_m``;
-  the last term only with a :class:`~revolt.core.FrontierValueProvider` (``P_f`` its value,
-  ``w`` = ``value_weight_m``, metres).
+  the last term only with a value (:class:`~revolt.core.FrontierValueProvider`, ``value=``:
+  ``P_f`` its value, ``w`` = ``value_weight_m``, metres; plus :math:`w_c C_f` where the value's
+  ``expected_cost_m`` gives an estimate :math:`C_f`, :math:`w_c` = ``value_cost_weight``).
 * :class:`GraphExploration` (``agent=revolt``): the paper's pass — the planner's local graph,
   its black ghosts replaced by the grid's frontier clusters, fused into the topological graph,
   and the reasoner's choice of a node (docs/reasoner.md); the frontier choice as fallback.
@@ -40,18 +41,27 @@ class FrontierExploration(ExplorationStrategy):
         size_weight: :math:`\\lambda`, metres of distance one metre of frontier is worth.
         size_cap_m: :math:`\\ell_{max}`, metres.
         turn_weight_m: :math:`\\mu`, metres of cost of a frontier straight behind the robot.
-        provider: optional frontier-value provider (``P_f``).
+        provider: optional frontier value (``P_f``, and ``C_f`` where it has one).
         value_weight_m: ``w``, metres of cost of a frontier with ``P_f = 0`` (used with a provider).
+        value_cost_weight: :math:`w_c`, metres of cost per metre of ``C_f`` (used where the provider's
+            ``expected_cost_m`` is not ``None``).
     """
 
     def __init__(self, size_weight: float, size_cap_m: float, turn_weight_m: float,
-                 provider: FrontierValueProvider | None = None, value_weight_m: float = 0.0) -> None:
+                 provider: FrontierValueProvider | None = None, value_weight_m: float = 0.0,
+                 value_cost_weight: float = 0.0) -> None:
         self.size_weight = float(size_weight)
         self.size_cap_m = float(size_cap_m)
         self.turn_weight_m = float(turn_weight_m)
         self.provider = provider
         self.value_weight_m = float(value_weight_m)
+        self.value_cost_weight = float(value_cost_weight)
         self._penalty: dict[tuple[int, int], float] = {}
+
+    def bind(self, core: Any) -> None:
+        super().bind(core)
+        if self.provider is not None:
+            self.provider.bind(core)
 
     def seed(self, seed: int) -> None:
         if self.provider is not None:
@@ -73,8 +83,9 @@ class FrontierExploration(ExplorationStrategy):
         return f.distance_m - self.size_weight * min(f.length_m, self.size_cap_m) + self.turn_weight_m * turn / math.pi
 
     def penalties(self, points: Sequence[FrontierPoint]) -> np.ndarray:
-        """``w (1 - P_f)`` of every frontier (zeros without a provider); non-finite values of
-        ``P_f`` count as 0, values outside ``[0, 1]`` are clipped."""
+        """``w (1 - P_f) [+ w_c C_f]`` of every frontier (zeros without a provider); non-finite
+        values of ``P_f`` count as 0, values outside ``[0, 1]`` are clipped; ``C_f`` (added only
+        where ``expected_cost_m`` is not ``None``) non-finite or negative counts as 0."""
         if self.provider is None or not points:
             return np.zeros(len(points))
         xy = np.array([f.point for f in points], dtype=np.float64).reshape(-1, 2)
@@ -84,7 +95,15 @@ class FrontierExploration(ExplorationStrategy):
             raise ValueError(f"frontier-value provider {type(self.provider).__name__}: value() returned "
                              f"{p.shape} for {len(points)} frontiers")
         p = np.clip(np.where(np.isfinite(p), p, 0.0), 0.0, 1.0)
-        return self.value_weight_m * (1.0 - p)
+        out = self.value_weight_m * (1.0 - p)
+        cost = self.provider.expected_cost_m(xy, dirs)
+        if cost is not None:
+            c = np.asarray(cost, dtype=np.float64).reshape(-1)
+            if c.shape != (len(points),):
+                raise ValueError(f"frontier-value provider {type(self.provider).__name__}: expected_cost_m() "
+                                 f"returned {c.shape} for {len(points)} frontiers")
+            out = out + self.value_cost_weight * np.where(np.isfinite(c) & (c > 0), c, 0.0)
+        return out
 
     def choose(self, pose: Pose2D, dist: np.ndarray | None = None) -> tuple[np.ndarray | None, float]:
         points = self.core.frontier_points(pose, dist)
@@ -144,7 +163,7 @@ class GraphExploration(ExplorationStrategy):
                  graph_kwargs: dict[str, Any], switch_margin: float, subgoal_types: Sequence[str] | None,
                  geodesic: bool, ghosts: str, ghost_cost: str, look_value: float | None, look_turns: int,
                  look_radius_m: float, revisit_types: Sequence[NodeType],
-                 frontier_value: FrontierValueProvider | None = None, commit: str = "reached",
+                 value: FrontierValueProvider | None = None, commit: str = "reached",
                  follow_radius_m: float = 0.5) -> None:
         if commit not in COMMIT_MODES:
             raise ConfigError(f"must be one of {', '.join(COMMIT_MODES)}", field="agent.commit", value=commit)
@@ -167,8 +186,8 @@ class GraphExploration(ExplorationStrategy):
         self.look_turns = int(look_turns)
         self.look_radius_m = float(look_radius_m)
         self.revisit_types = [t.value for t in revisit_types]
-        #: ``graph.ghost_value=frontier``: the per-frontier value :math:`P_f` given to each black ghost as its ω
-        self.frontier_value = frontier_value
+        #: the agent's value (``value=``): the :math:`P_f` of its own frontier is each black ghost's ω
+        self.value = value
         self._frontiers: list[FrontierPoint] = []
         self._ghost_extra: dict[tuple[int, int], float] = {}
         self._seed: int | None = None
@@ -179,11 +198,19 @@ class GraphExploration(ExplorationStrategy):
     def bind(self, core: Any) -> None:
         super().bind(core)
         self.fallback.bind(core)
+        if self.value is not None:
+            self.value.bind(core)
+
+    def observe(self, pose: Pose2D) -> None:
+        if self.value is not None:
+            self.value.observe(pose)
 
     # ------------------------------------------------------------------ episode
     def seed(self, seed: int) -> None:
         self._seed = int(seed)
         self.planner.seed(seed)
+        if self.value is not None:
+            self.value.seed(seed)
 
     def carry_over(self, new_house: bool) -> None:
         """Before the core's reset in continuous mode: fuse what was seen since the last
@@ -195,8 +222,8 @@ class GraphExploration(ExplorationStrategy):
     def reset(self, context: AgentContext, new_house: bool) -> None:
         keep = not new_house and self.graph is not None
         self.fallback.reset(context, new_house)
-        if self.frontier_value is not None:
-            self.frontier_value.reset(context)
+        if self.value is not None:
+            self.value.reset(context)
         self.reasoner.reset(context.target, self.prior, seed=self._seed)
         if keep:
             assert self.graph is not None
@@ -275,7 +302,7 @@ class GraphExploration(ExplorationStrategy):
         self.graph.update(local, pose, core.steps_total)
         if self.ghost_source == "frontier":
             self._drop_stale_ghosts(local.ghosts)
-            if self.frontier_value is not None:
+            if self.value is not None:
                 self._value_ghosts()
         dist_fn = self._map_distances if self.geodesic else None
         follow = self._follow(prev) if prev is not None else None
@@ -352,16 +379,15 @@ class GraphExploration(ExplorationStrategy):
         return out
 
     def _value_ghosts(self) -> None:
-        """``graph.ghost_value=frontier``: each black ghost's ω is the :math:`P_f` of the frontier
-        cluster it stands at (after :meth:`_drop_stale_ghosts` every ghost is at one), from the
-        agent's own detections and occupancy grid (:class:`~revolt.priors.frontier_value.PriorFrontierValue`)."""
-        assert self.graph is not None and self.frontier_value is not None
+        """With a value: each black ghost's ω is the :math:`P_f` of the frontier cluster it stands at
+        (after :meth:`_drop_stale_ghosts` every ghost is at one), from the agent's value (``value=``)."""
+        assert self.graph is not None and self.value is not None
         gids = self.graph.ids(NodeType.BLACK_GHOST)
         values: dict[int, float] = {}
         if gids and self._frontiers:
             xy = np.array([f.point for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
             dirs = np.array([f.direction for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
-            p = np.asarray(self.frontier_value.value(xy, dirs), dtype=np.float64).reshape(-1)
+            p = np.asarray(self.value.value(xy, dirs), dtype=np.float64).reshape(-1)
             p = np.clip(np.where(np.isfinite(p), p, 0.0), 0.0, 1.0)
             by_key = {_key(q): float(v) for q, v in zip(xy, p)}
             for gid in gids:

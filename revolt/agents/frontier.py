@@ -26,10 +26,11 @@ approach and STOP, look-around, watchdog, controller) with the
    :math:`\\mu` = ``turn_weight_m`` (turning round costs steps and favours dithering). The
    current goal is kept while it is still a frontier unless another is better by
    ``switch_margin_m`` (no dithering between two frontiers). A goal the controller fails to
-   reach is black-listed (``blacklist_radius_m``) for the episode. Subclasses may add a
-   frontier-value provider (:class:`revolt.core.FrontierValueProvider`, ``P_f``): then
-   :math:`J'(f) = J(f) + w\\,(1 - P_f)`, ``w`` = ``value_weight_m`` (the ceiling agents,
-   :mod:`revolt.agents.ceiling`).
+   reach is black-listed (``blacklist_radius_m``) for the episode. With a value (``value=``,
+   :class:`revolt.core.FrontierValueProvider`: ``P_f`` and optionally ``C_f``, docs/values.md)
+   :math:`J'(f) = J(f) + w\\,(1 - P_f) + w_c C_f`, ``w`` = ``value_weight_m``, :math:`w_c` =
+   ``value_cost_weight`` (``agent=semantic_frontier``, the ceiling agents of
+   :mod:`revolt.agents.ceiling`, or ``agent=frontier value=<name>``).
 4. **Target**: every detection of the target category (score ≥ ``min_score``, seen in at
    least ``min_detections`` frames) is remembered at its nearest depth point (episode
    frame). Once one is known the robot drives to it; it calls **STOP** when the floor
@@ -53,6 +54,7 @@ from revolt.agents.exploration import FrontierExploration
 from revolt.agents.tracks import build_tracks
 from revolt.agents.navigation import CoreState, NavigationCore, SeenObject, core_options
 from revolt.core import Agent, FrontierValueProvider
+from revolt.values import build_value
 from revolt.errors import ConfigError
 from revolt.planners.grid import GridPlanner
 from revolt.registries import AGENTS, CONTROLLERS, DETECTORS, PLANNERS
@@ -104,8 +106,19 @@ class FrontierAgent(CoreState, Agent):
             (:class:`~revolt.agents.navigation.NavigationCore`).
         tracks: the target tracks' keys (:class:`~revolt.agents.tracks.TargetTracks`: fusion,
             posterior, verification before STOP); ``None``: its defaults.
+        prior: the relation prior's config (``prior`` group), handed to a value that names it
+            (``value=prior``); unused otherwise.
+        value: the ``value`` group's config (:mod:`revolt.values`): ``None`` = this agent's
+            :attr:`default_value` (``agent=frontier``: none), ``{"type": "none"}`` = no value.
+        value_weight_m: ``w``, metres added to the cost of a frontier with :math:`P_f = 0` (used
+            with a value).
+        value_cost_weight: :math:`w_c`, metres of cost per metre of the value's expected extra
+            path :math:`C_f` (used where the value gives one).
         seed: the agent's seed (also the detector's noise seed).
     """
+
+    #: the value built when the ``value`` group is ``null`` (``None``: no value)
+    default_value: str | None = None
 
     def __init__(
         self,
@@ -132,13 +145,27 @@ class FrontierAgent(CoreState, Agent):
         retry_after_steps: int = 20,
         watch_steps: int = 10,
         tracks: dict[str, Any] | None = None,
+        prior: dict[str, Any] | None = None,
+        value: dict[str, Any] | None = None,
+        value_weight_m: float = 5.0,
+        value_cost_weight: float = 0.0,
         seed: int = 0,
     ) -> None:
+        for field, v in (("agent.value_weight_m", value_weight_m), ("agent.value_cost_weight", value_cost_weight)):
+            if not float(v) >= 0:
+                raise ConfigError("must be >= 0", field=field, value=v)
         self.seed_value = int(seed)
+        self.value_weight_m = float(value_weight_m)
+        self.value_cost_weight = float(value_cost_weight)
+        #: the frontier value (``None``: plain frontier costs)
+        self.value_provider: FrontierValueProvider | None = build_value(value, self.default_value, prior=prior)
+        #: the runner gives ``AgentContext.oracle`` to an agent whose value reads ground truth
+        self.uses_oracle = bool(getattr(self.value_provider, "uses_oracle", False))
         self.detector = build_detector(detector, self.name, self.seed_value)
         self.controller = build_controller(controller, self.name)
         self.planner = grid_planner(planner, grid)
-        self.exploration = FrontierExploration(size_weight, size_cap_m, turn_weight_m, *self._provider())
+        self.exploration = FrontierExploration(size_weight, size_cap_m, turn_weight_m, self.value_provider,
+                                               self.value_weight_m, self.value_cost_weight)
         tracks = build_tracks(tracks)  # a collaborator of the core: the hypotheses and their check
         self.core = NavigationCore(self.detector, self.controller, self.planner, self.exploration,
                                    name=self.name, **core_options(locals()))
@@ -146,9 +173,12 @@ class FrontierAgent(CoreState, Agent):
     #: the registered name (error messages)
     name = "frontier"
 
-    def _provider(self) -> tuple[FrontierValueProvider | None, float]:
-        """``(frontier-value provider, value_weight_m)``; the plain frontier agent has none."""
-        return None, 0.0
+    def debug_state(self) -> dict[str, Any]:
+        out = super().debug_state()
+        last = getattr(self.value_provider, "last", None)
+        if last is not None:  # the evidence behind each P_f (value=prior | head)
+            out["frontier_values"] = [{"around": list(a), "beyond": list(b), "door": d, "p": p} for a, b, d, p in last]
+        return out
 
     # -- the Agent contract -------------------------------------------------------------------
     def seed(self, seed: int) -> None:

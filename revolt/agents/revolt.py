@@ -44,10 +44,10 @@ from revolt.agents.navigation import CoreState, NavigationCore, core_options
 from revolt.core import Agent, FrontierValueProvider
 from revolt.errors import ConfigError
 from revolt.planners.grid import GridPlanner
-from revolt.priors.frontier_value import PriorFrontierValue
 from revolt.topograph import LEVEL1_TYPES, NodeType, TopoGraph
 from revolt.registries import AGENTS, PLANNERS, PRIORS, REASONERS
 from revolt.types import AgentContext, Observations
+from revolt.values import build_value, value_type
 
 log = logging.getLogger(__name__)
 
@@ -57,17 +57,15 @@ class ReVoLTAgent(CoreState, Agent):
     """The hierarchical ReVoLT agent (see the module docstring).
 
     Every default below equals ``conf/agent/revolt.yaml``: the shipped ReVoLT-i, the best measured
-    configuration (``graph.ghost_value=frontier``, ``value=head``, ``commit=frontier``). The
-    paper-literal configuration (``ghost_value=region``, ``value=prior``, ``commit=reached``) is
-    ``conf/agent/revolt_paper.yaml``.
+    configuration (``value=head`` by default: every black ghost valued by its frontier's
+    :math:`P_f`; ``commit=frontier``). The paper-literal configuration is ``value=none
+    agent.commit=reached`` (``table_row=revolt_paper``).
 
     Args:
         detector, prior, reasoner, planner, controller: component configs
             (``{"type": name, **kwargs}``), built through the registries.
         seed: seed of every random choice (reasoner draws, detector noise).
-        graph: keyword arguments of :class:`~revolt.topograph.TopoGraph`; ``ghost_value`` is
-            ``frontier`` unless given (TopoGraph's own default is ``region``, the paper's
-            configuration ``agent=revolt_paper``).
+        graph: keyword arguments of :class:`~revolt.topograph.TopoGraph`.
         switch_margin: a newly selected node replaces the current sub-goal only if its
             reasoner score is higher by this much (no "fluctuating thoughts").
         subgoal_types: node types the reasoner may pick as sub-goals (passed to every
@@ -90,16 +88,13 @@ class ReVoLTAgent(CoreState, Agent):
             ``None``: never.
         revisit_types: node types the reasoner picks from when no black ghost and no frontier
             is left (e.g. ``[clique, vertex]``); empty: STOP then, as the frontier baseline.
-        frontier_value: with ``graph.ghost_value: frontier``, the keyword arguments of
-            :class:`~revolt.priors.frontier_value.PriorFrontierValue` (``beyond_radius_m``,
-            ``around_radius_m``, ``door_width_m``, ``open_new_region``) that values each black
-            ghost by the :math:`P_f` of its frontier, from this agent's remembered objects and
-            occupancy grid (needs ``ghosts=frontier`` and a prior).
-        value: where that :math:`P_f` comes from: ``prior`` (the ``PriorFrontierValue`` above)
-            or ``head`` (the trained frontier-value head,
-            :class:`~revolt.priors.frontier_head.HeadFrontierValue`, ``head_checkpoint``; the
-            radii of ``frontier_value`` apply, ``open_new_region`` does not).
-        head_checkpoint: ``value: head``'s checkpoint (``None`` = the shipped one).
+        value: the ``value`` group's config (:mod:`revolt.values`; ``None`` = :attr:`default_value`,
+            ``head``, the trained frontier-value head; ``{"type": "none"}`` = no value). With a
+            value every black ghost's ω is the :math:`P_f` of its own frontier (from this agent's
+            remembered objects and occupancy grid; needs ``ghosts=frontier``; a ghost without a
+            frontier value takes the region value); without one, the paper's ghost value (the
+            value of the objects of the region the ghost opens from, the c-GraphRNN rollout of the
+            tree path's regions where that region has none; :class:`~revolt.topograph.TopoGraph`).
         commit: how long a sub-goal is kept (:class:`~revolt.agents.exploration.GraphExploration`):
             ``reached`` (until the controller reaches or fails it) or ``frontier`` (while its
             frontier is there and no node's score beats its current score by ``switch_margin``).
@@ -118,6 +113,8 @@ class ReVoLTAgent(CoreState, Agent):
     """
 
     name = "revolt"
+    #: the value built when the ``value`` group is ``null``: the trained frontier-value head
+    default_value = "head"
 
     def __init__(
         self,
@@ -137,9 +134,7 @@ class ReVoLTAgent(CoreState, Agent):
         look_turns: int = 12,
         look_radius_m: float = 1.5,
         revisit_types: Sequence[str] | None = ("clique", "vertex"),
-        frontier_value: dict[str, Any] | None = None,
-        value: str = "head",
-        head_checkpoint: str | None = None,
+        value: dict[str, Any] | None = None,
         commit: str = "frontier",
         follow_radius_m: float = 0.5,
         grid: dict[str, Any] | None = None,
@@ -163,7 +158,6 @@ class ReVoLTAgent(CoreState, Agent):
         watch_steps: int = 10,
         tracks: dict[str, Any] | None = None,
     ) -> None:
-        graph = {"ghost_value": "frontier", **dict(graph or {})}  # TopoGraph's default, explicit: checked below
         if not planner:
             raise ConfigError("agent revolt needs a planner (e.g. planner=voronoi)", field="planner", value=planner)
         if not reasoner:
@@ -186,43 +180,25 @@ class ReVoLTAgent(CoreState, Agent):
         self.planner = PLANNERS.build(dict(planner))            # the paper's local graph
         self.reasoner = REASONERS.build(dict(reasoner), seed=self.seed_value)
         self.prior = PRIORS.build(dict(prior)) if prior else None
-        if value not in ("prior", "head"):
-            raise ConfigError("must be 'prior' or 'head'", field="agent.value", value=value)
-        if value == "head" and dict(graph or {}).get("ghost_value") != "frontier":
-            raise ConfigError("agent.value=head values black ghosts by their frontier's P_f: it needs "
-                              "agent.graph.ghost_value=frontier", field="agent.value", value=value)
-        self.frontier_value: FrontierValueProvider | None = None
-        if dict(graph or {}).get("ghost_value") == "frontier":
-            if ghosts != "frontier":
-                raise ConfigError("graph.ghost_value=frontier needs agent.ghosts=frontier (one ghost per frontier)",
-                                  field="agent.ghosts", value=ghosts)
-            if self.prior is None:
-                raise ConfigError("graph.ghost_value=frontier needs a prior (e.g. prior=revolt)", field="prior",
-                                  value=prior)
-            fv = dict(frontier_value or {})
-            try:
-                if value == "head":
-                    from revolt.priors.frontier_head import HeadFrontierValue
-
-                    fv.pop("open_new_region", None)  # the head learned pi_f from data
-                    self.frontier_value = HeadFrontierValue(head_checkpoint, **fv)
-                else:
-                    self.frontier_value = PriorFrontierValue(self.prior, **fv)
-            except TypeError as e:
-                raise ConfigError(f"unknown key ({e})", field="agent.frontier_value", value=frontier_value) from e
+        #: the frontier value (``None``: the paper's ghost values)
+        self.value_provider: FrontierValueProvider | None = build_value(value, self.default_value, prior=self.prior)
+        if self.value_provider is not None and ghosts != "frontier":
+            raise ConfigError(f"a value (value={value_type(value, self.default_value)}) values each black ghost by its "
+                              "frontier: it needs agent.ghosts=frontier, or value=none", field="agent.ghosts",
+                              value=ghosts)
+        #: the runner gives ``AgentContext.oracle`` to an agent whose value reads ground truth
+        self.uses_oracle = bool(getattr(self.value_provider, "uses_oracle", False))
         self.exploration = GraphExploration(
             self.planner, self.reasoner, self.prior, FrontierExploration(size_weight, size_cap_m, turn_weight_m),
             graph_kwargs=dict(graph or {}), switch_margin=switch_margin,
             subgoal_types=None if subgoal_types is None else list(subgoal_types),
             geodesic=distance == "geodesic", ghosts=ghosts, ghost_cost=ghost_cost, look_value=look_value,
             look_turns=look_turns, look_radius_m=look_radius_m,
-            revisit_types=tuple(NodeType(t) for t in (revisit_types or ())), frontier_value=self.frontier_value,
+            revisit_types=tuple(NodeType(t) for t in (revisit_types or ())), value=self.value_provider,
             commit=commit, follow_radius_m=follow_radius_m)
         tracks = build_tracks(tracks)  # a collaborator of the core: the hypotheses and their check
         self.core = NavigationCore(self.detector, self.controller, self.grid_planner, self.exploration,
                                    name=self.name, **core_options(locals()))
-        if self.frontier_value is not None:
-            self.frontier_value.attach(objects=lambda: self.core.objects, grid=lambda: self.core.grid)
 
     # ------------------------------------------------------------------ the Agent contract
     def seed(self, seed: int) -> None:

@@ -14,7 +14,9 @@ defaults:
   - reasoner: uct           # sub-goal choice: uct | uct_no_bonus | uct_no_distance | greedy | random
   - planner: voronoi        # local graph: voronoi | grid
   - controller: astar       # point goal -> action: astar | oracle
-  - agent: revolt           # the policy: revolt (the shipped ReVoLT-i) | revolt_paper | frontier | random | oracle | room_oracle | category_oracle | semantic_frontier | semexp | ppo
+  - agent: revolt           # the policy: revolt (the shipped ReVoLT-i) | frontier | random | oracle | room_oracle | subtree_oracle | category_oracle | semantic_frontier | semexp | ppo
+  - value: null             # frontier value P_f (docs/values.md): none | prior | head | room_oracle | subtree_oracle | category_oracle;
+                            # null = the agent's own (frontier: none, semantic_frontier: prior, revolt: head, X_oracle: X_oracle)
   - experiment: null        # opt-in presets: experiment=revolt_i (see conf/experiment/)
   - ablation: null          # opt-in ablation variant (after experiment: it wins): full | no_priors | no_bonus | no_distance | cooccurrence
   - table_row: null         # opt-in: one row of docs/results.md's main table (conf/table_row/; -m sweep=results_table runs every row)

@@ -43,14 +43,28 @@ def _options(cfg: dict[str, Any], run_dir: Path, index: int) -> EpisodeOptions:
 
 
 def wants_oracle(cfg: dict[str, Any]) -> bool:
-    """Only the oracle baselines see the simulator: ``agent=oracle`` or ``controller=oracle``."""
-    from revolt.registries import AGENTS
+    """Only the oracle baselines see the simulator: ``agent=oracle``, ``controller=oracle``, or an
+    agent whose value (the ``value`` group, or the agent's ``default_value`` when it is ``null``)
+    reads ground truth (``uses_oracle``: the ceiling values)."""
+    from revolt.agents.base import agent_parameters
+    from revolt.registries import AGENTS, VALUES
+    from revolt.values import value_type
 
     agent_type = str(_get(cfg, "agent.type", ""))
     if _get(cfg, "controller.type") == "oracle":
         return True
     try:
-        return bool(getattr(AGENTS.get(agent_type), "uses_oracle", False))
+        cls = AGENTS.get(agent_type)
+    except KeyError:
+        return False
+    if getattr(cls, "uses_oracle", False):
+        return True
+    if "value" not in agent_parameters(cls):
+        return False
+    chosen = cfg.get("value") if hasattr(cfg, "get") else None
+    vtype = value_type(chosen, getattr(cls, "default_value", None))
+    try:
+        return vtype is not None and bool(getattr(VALUES.get(vtype), "uses_oracle", False))
     except KeyError:
         return False
 

@@ -15,11 +15,11 @@ for every frontier of the snapshot, the evidence an agent would have there and w
   ``(o - p_f) . d_f <= 0`` count as seen (probability ``keep``), those on the unknown side as
   glimpsed (probability ``glimpse``), and no other region is revealed.
 
-The evidence is exactly :class:`~revolt.priors.frontier_value.PriorFrontierValue`'s: ``A_f``
+The evidence is exactly :class:`~revolt.values.prior.PriorFrontierValue`'s: ``A_f``
 (``around``) the seen objects within ``around_radius_m`` of ``p_f`` on its free side, ``B_f``
 (``beyond``) those within ``beyond_radius_m`` on its unknown side, and the door flag ``g_f``.
 The labels describe **the room the frontier leads into** (the ceiling agents' definition,
-:class:`revolt.agents.ceiling.RoomProvider`: the region holding ``p_f + lookahead_m d_f``, then
+:class:`revolt.values.oracle.RoomOracleValue`: the region holding ``p_f + lookahead_m d_f``, then
 ``p_f + lookahead_m d_f / 2`` and ``p_f + 2 lookahead_m d_f``): ``label`` its region label and
 ``holds[c]`` whether it holds an instance of category ``c`` — "a target of category ``c`` lies
 in the unexplored space beyond ``f``".
@@ -137,7 +137,7 @@ def _door_normal(house: Any, door: Any, into: int) -> np.ndarray:
 
 def leads_into(house: Any, point: np.ndarray, direction: np.ndarray, lookahead_m: float) -> Any:
     """The region a frontier at ``point`` (direction ``direction``) leads into (the ceiling
-    agents' rule, :meth:`revolt.agents.ceiling.RoomProvider.room`), or ``None``."""
+    agents' rule, :meth:`revolt.values.oracle.RoomOracleValue.room`), or ``None``."""
     for k in (1.0, 0.5, 2.0):
         r = house.region_at(point + k * lookahead_m * direction)
         if r is not None:
@@ -279,13 +279,13 @@ def build_frontier_data(grammar: str, split: str, first_seed: int, n: int, categ
                         region_labels: Sequence[str], params: SnapshotParams, cache_dir: str | None,
                         workers: int = 1, progress: bool = False) -> tuple[FrontierSamples, dict[str, dict[str, float]]]:
     """The frontier samples of ``n`` generated ``grammar`` houses (seeds ``first_seed ..``) and
-    the houses' category table (:func:`revolt.agents.ceiling.category_table`: ``[label][c]`` the
+    the houses' category table (:func:`revolt.values.oracle.category_table`: ``[label][c]`` the
     fraction of rooms of ``label`` holding ``c``, the category oracle's ``p(c | label)``).
 
     Cached (``cache_dir`` not ``None``) as ``<cache_dir>/frontier_head/<split>_<key>.npz`` and
     ``.json`` (the table).
     """
-    from revolt.agents.ceiling import category_table
+    from revolt.values.oracle import category_table
     from revolt.priors.datasets import generate_split
 
     if not int(n) >= 1:

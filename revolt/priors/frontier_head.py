@@ -12,7 +12,7 @@ trained on simulated partial observations of training houses (:mod:`revolt.prior
 with binary cross-entropy on "the room ``f`` leads into holds ``c``" (every category ``c``) plus
 cross-entropy on that room's label. The first output is used directly as :math:`P_f`
 (:class:`HeadFrontierValue`, ``agent=semantic_frontier value=head``); a target among ``B_f``
-gives :math:`P_f = 1` as in :class:`~revolt.priors.frontier_value.PriorFrontierValue`.
+gives :math:`P_f = 1` as in :class:`~revolt.values.prior.PriorFrontierValue`.
 
 Why a torch MLP and not a calibrated scikit-learn model: the outputs are ``C`` dependent binary
 labels plus an ``L``-way label, one network shares one hidden layer among them and is trained in
@@ -39,12 +39,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from revolt.core.exploration import FrontierValueProvider
 from revolt.errors import ConfigError
 from revolt.priors.checkpoint import CheckpointError, CheckpointNotFound
-from revolt.priors.frontier_data import FrontierSamples, encode
-from revolt.priors.frontier_value import door_gap, frontier_evidence
-from revolt.types import AgentContext
+from revolt.priors.frontier_data import FrontierSamples
 
 FORMAT = "revolt-frontier-head"
 FORMAT_VERSION = 1
@@ -117,7 +114,7 @@ def load_head(path: str | os.PathLike[str] | None = None) -> tuple[FrontierHead,
         CheckpointNotFound: no such file. CheckpointError: not a head checkpoint, another version,
             or a parameter whose shape does not fit ``hparams`` / the vocabulary.
     """
-    field = "agent.head_checkpoint"
+    field = "value.checkpoint"
     p = shipped_head_path() if path is None or str(path) in ("", "shipped", "None", "null") else Path(path).expanduser()
     if not p.is_file():
         raise CheckpointNotFound("the frontier-head checkpoint file does not exist", file=str(p), field=field,
@@ -245,90 +242,3 @@ def binary_metrics(p: np.ndarray, y: np.ndarray) -> dict[str, float]:
     else:
         out["auc"] = float("nan")
     return out
-
-
-class HeadFrontierValue(FrontierValueProvider):
-    """:math:`P_f` = the head's :math:`P(t \\text{ beyond } f \\mid E_f)` (``agent=semantic_frontier value=head``).
-
-    Same interface as :class:`~revolt.priors.frontier_value.PriorFrontierValue`: the owner
-    :meth:`attach`-es ``objects()`` (objects with ``category`` and ``position``) and ``grid()``
-    (the occupancy grid or ``None``: no door test, :math:`g_f = 0`). The evidence radii are the
-    agent's (the defaults, 3 m, are the shipped head's training radii, stored in its checkpoint's
-    ``evidence``). Categories
-    outside the head's vocabulary are ignored as evidence; a target outside it is a
-    :class:`ConfigError`.
-
-    Args:
-        checkpoint: the head checkpoint (``None`` = shipped).
-        beyond_radius_m, around_radius_m, door_width_m: as ``PriorFrontierValue``'s.
-    """
-
-    def __init__(self, checkpoint: str | None = None, beyond_radius_m: float = 3.0, around_radius_m: float = 3.0,
-                 door_width_m: float = 1.4) -> None:
-        for field, v in (("agent.beyond_radius_m", beyond_radius_m), ("agent.around_radius_m", around_radius_m),
-                         ("agent.door_width_m", door_width_m)):
-            if not float(v) > 0:
-                raise ConfigError("must be > 0", field=field, value=v)
-        self.net, self.ckpt = load_head(checkpoint)
-        # the forward pass in numpy (float64): a few small matrices per call, no torch dispatch
-        st = {k: v.detach().double().numpy() for k, v in self.net.state_dict().items()}
-        self._w = [(st["body.0.weight"].T, st["body.0.bias"]), (st["body.2.weight"].T, st["body.2.bias"])]
-        self._wt, self._bt = st["target.weight"], st["target.bias"]
-        self.categories: list[str] = list(self.ckpt["categories"])
-        self.cat_ix = {c: i for i, c in enumerate(self.categories)}
-        self.beyond_radius_m = float(beyond_radius_m)
-        self.around_radius_m = float(around_radius_m)
-        self.door_width_m = float(door_width_m)
-        self._objects: Callable[[], Any] = lambda: ()
-        self._grid: Callable[[], Any] = lambda: None
-        self.target: str | None = None
-        #: the last call's evidence per frontier (overlays, debug_state): (around, beyond, door, P_f)
-        self.last: list[tuple[tuple[str, ...], tuple[str, ...], bool, float]] = []
-
-    def attach(self, objects: Callable[[], Any], grid: Callable[[], Any]) -> None:
-        self._objects, self._grid = objects, grid
-
-    def reset(self, context: AgentContext) -> None:
-        super().reset(context)
-        if context.target not in self.cat_ix:
-            raise ConfigError("target category unknown to the frontier head", file=self.ckpt["path"],
-                              field="categories", value=context.target)
-        self.target = context.target
-        self.last = []
-
-    def evidence(self, point: np.ndarray, direction: np.ndarray, objs: Sequence[tuple[str, np.ndarray]]
-                 ) -> tuple[list[str], list[str]]:
-        """``(A_f, B_f)`` exactly as ``PriorFrontierValue.evidence`` (:func:`frontier_evidence`)."""
-        return frontier_evidence(point, direction, objs, self.around_radius_m, self.beyond_radius_m)
-
-    def value(self, points_xy: np.ndarray, directions_xy: np.ndarray) -> np.ndarray:
-        if self.target is None:
-            raise RuntimeError("HeadFrontierValue.value before reset(context)")
-        objs = [(o.category, np.asarray(o.position, dtype=np.float64)[:2]) for o in self._objects()
-                if o.category in self.cat_ix]
-        grid = self._grid()
-        occ = grid.occupied if grid is not None else None
-        pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
-        dirs = np.asarray(directions_xy, dtype=np.float64).reshape(-1, 2)
-        C = len(self.categories)
-        around = np.zeros((len(pts), C), dtype=bool)
-        beyond = np.zeros((len(pts), C), dtype=bool)
-        door = np.zeros(len(pts), dtype=bool)
-        ev = []
-        for i, (p, d) in enumerate(zip(pts, dirs)):
-            a, b = self.evidence(p, d, objs)
-            around[i, [self.cat_ix[c] for c in a]] = True
-            beyond[i, [self.cat_ix[c] for c in b]] = True
-            door[i] = occ is not None and door_gap(occ, grid.world_to_cell, grid.resolution_m, p, d, self.door_width_m)
-            ev.append((tuple(sorted(set(a))), tuple(sorted(set(b)))))
-        out = np.zeros(len(pts))
-        if len(pts):
-            h = encode(around, beyond, door).astype(np.float64)
-            for w, b in self._w:
-                h = np.maximum(h @ w + b, 0.0)
-            t = self.cat_ix[self.target]
-            logit = h @ self._wt[t] + self._bt[t]
-            pt = 1.0 / (1.0 + np.exp(-np.clip(logit, -60.0, 60.0)))
-            out = np.where(beyond[:, t], 1.0, np.clip(pt, 0.0, 1.0))
-        self.last = [(a, b, bool(g), float(v)) for (a, b), g, v in zip(ev, door, out)]
-        return out

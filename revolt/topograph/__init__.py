@@ -36,17 +36,18 @@ Node values ω (the inductive bias of the prior, in ``[0, 1]``):
     \\omega_q = \\mathrm{objects\\_value}(\\{c_o : o \\in q\\}, t), \\qquad
     \\omega_v = \\mathrm{objects\\_value}(\\{c_o : o \\in q,\\ q \\in \\mathrm{gov}(v)\\}, t),
 
-    \\omega_g = \\mathrm{rollout\\_value}((R_1, \\dots, R_k), t)
+    \\omega_g = P_g \\text{ (set)}, \\text{ else } \\mathrm{objects\\_value}(R_k, t), \\text{ else }
+        \\mathrm{rollout\\_value}((R_1, \\dots, R_k), t)
 
 for objects ``o`` (category ``c_o``), cliques ``q``, vertices ``v`` and black ghosts
 ``g``; ``t`` is the target and ``R_1..R_k`` the regions (object sets) met along the
 tree path from the root to the ghost's vertex: the governed object sets of the path's
 vertices, where consecutive sets that share an object are one region and empty sets
-are skipped (``ghost_value="rollout"``; ``"region"``, the paper-literal agent's
-(``agent=revolt_paper``): the value of the last region, the rollout when it is empty; ``"mean"``:
-both averaged; ``"frontier"``, the default and the shipped agent's: the value the caller set for
-the ghost with :meth:`TopoGraph.set_ghost_values`, the per-frontier :math:`P_f`, else
-``"region"``, so a graph nobody sets ghost values on values them as ``"region"`` does). A clique or vertex with no (known-category) object has no evidence:
+are skipped. A black ghost's ω is the value the caller set for it with
+:meth:`TopoGraph.set_ghost_values` (an agent's frontier value, ``value=``: the :math:`P_f` of
+the ghost's own frontier), else the value of the last region (the one it opens from), else
+(that region has no objects) the rollout; a graph nobody sets ghost values on is the paper-literal
+one (``agent=revolt value=none``). A clique or vertex with no (known-category) object has no evidence:
 ``ω = None``. Values are cached per node and recomputed only when the node's objects
 (for ghosts: the region sequence) change, or when the prior or target changes.
 
@@ -62,7 +63,6 @@ Modules: :mod:`~revolt.topograph.nodes` (node types, nodes, tree statistics),
 """
 from revolt.topograph.graph import TopoGraph
 from revolt.topograph.nodes import (
-    GHOST_VALUES,
     LEVEL1_TYPES,
     TYPE_CODE,
     Node,
@@ -70,4 +70,4 @@ from revolt.topograph.nodes import (
     TreeStats,
 )
 
-__all__ = ["GHOST_VALUES", "LEVEL1_TYPES", "TYPE_CODE", "Node", "NodeType", "TopoGraph", "TreeStats"]
+__all__ = ["LEVEL1_TYPES", "TYPE_CODE", "Node", "NodeType", "TopoGraph", "TreeStats"]

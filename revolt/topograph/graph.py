@@ -12,7 +12,6 @@ import numpy as np
 from revolt.planners.graph_types import Clique, ObservedObject
 from revolt.topograph.fusion import FusionMixin
 from revolt.topograph.nodes import (
-    GHOST_VALUES,
     Node,
     NodeType,
     TreeStats,
@@ -61,8 +60,9 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
             local vertex within ``ghost_cover_radius_m``) that the planner stopped
             reporting for this many updates is explored.
         position_smoothing: positions are running means over at most this many observations.
-        ghost_value: how a black ghost is valued (module docstring): ``frontier`` (the value
-            set by :meth:`set_ghost_values`, else ``region``), ``region``, ``rollout``, ``mean``.
+
+    A black ghost's ω (module docstring): the value :meth:`set_ghost_values` gave it (an agent's
+    frontier value), else the value of the region it opens from, else the rollout.
     """
 
     def __init__(
@@ -80,11 +80,7 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
         ghost_cover_radius_m: float = 0.6,
         ghost_miss_updates: int = 3,
         position_smoothing: int = 10,
-        ghost_value: str = "frontier",
     ) -> None:
-        if ghost_value not in GHOST_VALUES:
-            raise ValueError(f"TopoGraph: ghost_value must be one of {', '.join(GHOST_VALUES)}; got {ghost_value!r}")
-        self.ghost_value = ghost_value
         for name, v in [
             ("vertex_merge_radius_m", vertex_merge_radius_m), ("clique_merge_radius_m", clique_merge_radius_m),
             ("object_merge_radius_m", object_merge_radius_m), ("object_attach_radius_m", object_attach_radius_m),

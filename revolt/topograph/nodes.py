@@ -14,10 +14,6 @@ from revolt.types import Pose2D
 log = logging.getLogger(__name__)
 
 
-#: how a black ghost's ω is computed (:meth:`TopoGraph._compute_omega`)
-GHOST_VALUES = ("rollout", "region", "mean", "frontier")
-
-
 class NodeType(str, Enum):
     """The layers of the topological graph."""
 

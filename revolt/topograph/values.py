@@ -52,19 +52,19 @@ class ValuesMixin:
     # ------------------------------------------------------------------ per-frontier ω of black ghosts
     @property
     def ghost_values(self) -> dict[int, float]:
-        """The per-ghost values set by :meth:`set_ghost_values` (``ghost_value="frontier"``)."""
+        """The per-ghost values set by :meth:`set_ghost_values` (an agent's frontier value)."""
         d = self.__dict__.get("_ghost_pf")
         if d is None:
             d = self.__dict__["_ghost_pf"] = {}
         return d
 
     def set_ghost_values(self, values: dict[int, float]) -> None:
-        """Give black ghosts their own ω (``ghost_value="frontier"``: the caller's per-frontier
-        value :math:`P_f`, e.g. :class:`revolt.priors.frontier_value.PriorFrontierValue`).
+        """Give black ghosts their own ω (the caller's per-frontier value :math:`P_f`, e.g. an
+        agent's ``value``: :class:`revolt.values.prior.PriorFrontierValue`).
 
         ``values`` maps ghost ids to values in ``[0, 1]`` and replaces the previous mapping
-        (ghosts left out fall back to the ``region`` value); a ghost whose value changed is
-        re-valued at the next :meth:`refresh_values`. Other ``ghost_value`` modes ignore it.
+        (ghosts left out fall back to the region value, then the rollout); a ghost whose value
+        changed is re-valued at the next :meth:`refresh_values`.
         """
         old = self.ghost_values
         new: dict[int, float] = {}
@@ -76,10 +76,9 @@ class ValuesMixin:
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"TopoGraph.set_ghost_values: the value of ghost {gid} must be in [0, 1]; got {v!r}")
             new[int(gid)] = v
-        if self.ghost_value == "frontier":
-            for gid in set(old) | set(new):
-                if old.get(gid) != new.get(gid) and gid in self._nodes:
-                    self._dirty.add(gid)
+        for gid in set(old) | set(new):
+            if old.get(gid) != new.get(gid) and gid in self._nodes:
+                self._dirty.add(gid)
         self.__dict__["_ghost_pf"] = new
 
     @property
@@ -138,21 +137,20 @@ class ValuesMixin:
         if nd.type is NodeType.VERTEX:
             return self._set_value(self._known(self._nodes[o].category for o in self._vertex_objects(nd)))
         if nd.type is NodeType.BLACK_GHOST:
-            if self.ghost_value == "frontier":
-                pf = self.ghost_values.get(nd.id)
-                if pf is not None:
-                    return pf
+            pf = self.ghost_values.get(nd.id)  # the agent's frontier value, when it has one
+            if pf is not None:
+                return pf
             seq = self.region_sequence(nd.id)
-            key = tuple(r for r in seq if r)
-            here = self._set_value(seq[-1]) if self.ghost_value != "rollout" and seq and seq[-1] else None
-            if here is not None and self.ghost_value in ("region", "frontier"):
+            here = self._set_value(seq[-1]) if seq and seq[-1] else None  # the region it opens from
+            if here is not None:
                 return here
+            key = tuple(r for r in seq if r)  # no objects there: the rollout of the tree path's regions
             v = self._memo_rollout.get(key)
             if v is None:
                 v = float(self._prior.rollout_value([list(r) for r in key], self._target))
                 self.prior_calls += 1
                 self._memo_rollout[key] = v
-            return v if here is None else 0.5 * (v + here)
+            return v
         return None
 
     def region_sequence(self, node_id: int) -> list[tuple[str, ...]]:

@@ -13,7 +13,7 @@ from reasoner_helpers import TablePrior  # noqa: E402
 
 from revolt.agents.revolt import ReVoLTAgent  # noqa: E402
 from revolt.errors import ConfigError  # noqa: E402
-from revolt.priors.frontier_head import HeadFrontierValue  # noqa: E402
+from revolt.values.head import HeadFrontierValue  # noqa: E402
 from revolt.registries import REASONERS  # noqa: E402
 from revolt.simulators.prochouse import ProcHouseSimulator  # noqa: E402
 from revolt.testing.compose import agent_from_yaml  # noqa: E402
@@ -24,8 +24,8 @@ from revolt.types import Action, AgentContext, Pose2D  # noqa: E402
 import revolt.reasoners  # noqa: E402,F401  (registers the reasoners)
 
 
-def revolt_agent(**agent_keys) -> ReVoLTAgent:
-    ag = agent_from_yaml(("agent=revolt",), **agent_keys)
+def revolt_agent(*overrides: str, **agent_keys) -> ReVoLTAgent:
+    ag = agent_from_yaml(("agent=revolt", *overrides), **agent_keys)
     assert isinstance(ag, ReVoLTAgent)
     return ag
 
@@ -70,7 +70,7 @@ def test_follow_keeps_a_re_made_ghost_and_drops_a_seen_frontier():
     ex = ag.exploration
     assert ex.commit == "frontier" and not ex.core_hysteresis
     assert revolt_agent().exploration.commit == "frontier"  # the default (the shipped ReVoLT-i)
-    paper = agent_from_yaml(("agent=revolt_paper",))
+    paper = agent_from_yaml(("table_row=revolt_paper",))
     assert paper.exploration.commit == "reached" and paper.exploration.core_hysteresis  # the paper's
     g, n = small_tree()
     ex.graph = g
@@ -92,10 +92,8 @@ def test_bad_commit_value_and_radius_are_config_errors():
         revolt_agent(commit="forever")
     with pytest.raises(ConfigError, match="agent.follow_radius_m"):
         revolt_agent(commit="frontier", follow_radius_m=0.0)
-    with pytest.raises(ConfigError, match="agent.value"):
-        revolt_agent(value="oracle")
-    with pytest.raises(ConfigError, match="ghost_value=frontier"):  # the head would be built and unused
-        revolt_agent(value="head", graph={"ghost_value": "region"})
+    with pytest.raises(ConfigError, match="agent.value.*value=head"):  # the old flag: the value is a group now
+        revolt_agent(value="head")
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +116,7 @@ def test_commit_frontier_switches_when_the_goal_frontier_was_seen_and_keeps_it_o
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "commit", key="commit_toy3")
     far_switches = {}
     for commit in ("frontier", "reached"):
-        ag = revolt_agent(commit=commit, graph={"ghost_value": "frontier"})
+        ag = revolt_agent(commit=commit)
         obs = sim.reset(ep)
         ag.reset(_context(sim, ep))
         far_switches[commit] = 0
@@ -142,8 +140,8 @@ def test_commit_frontier_switches_when_the_goal_frontier_was_seen_and_keeps_it_o
 
 def test_head_valued_ghosts_take_the_heads_p_f(sim):
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "gvh", key="gvh_toy3")
-    ag = revolt_agent(graph={"ghost_value": "frontier"}, value="head")
-    assert isinstance(ag.frontier_value, HeadFrontierValue)
+    ag = revolt_agent("value=head")
+    assert isinstance(ag.value_provider, HeadFrontierValue)
     obs = sim.reset(ep)
     ag.reset(_context(sim, ep))
     for _ in range(30):
@@ -158,7 +156,7 @@ def test_head_valued_ghosts_take_the_heads_p_f(sim):
     fr = ag.exploration._frontiers
     xy = np.array([f.point for f in fr]).reshape(-1, 2)
     dirs = np.array([f.direction for f in fr]).reshape(-1, 2)
-    p = ag.frontier_value.value(xy, dirs)
+    p = ag.value_provider.value(xy, dirs)
     by = {(round(float(q[0]), 3), round(float(q[1]), 3)): float(v) for q, v in zip(xy, p)}
     for gid in gids:
         q = g.node(gid).position

@@ -1,4 +1,4 @@
-"""agent=revolt with graph.ghost_value=frontier (issue 15, item 1): every black ghost's ω is the
+"""agent=revolt with a value (issue 15, item 1; issue 26: ``value=``): every black ghost's ω is the
 P_f of its own frontier, from the agent's own detections and grid."""
 from __future__ import annotations
 
@@ -10,16 +10,18 @@ import pytest
 from revolt.agents.exploration import _key
 from revolt.agents.revolt import ReVoLTAgent
 from revolt.errors import ConfigError
-from revolt.priors.frontier_value import PriorFrontierValue, frontier_value
+from revolt.priors.frontier_value import frontier_value
 from revolt.simulators.prochouse import ProcHouseSimulator
 from revolt.testing.compose import agent_from_yaml
 from revolt.testing.scenes import toy_episode
 from revolt.topograph import NodeType
 from revolt.types import Action, AgentContext, Pose2D
+from revolt.values.head import HeadFrontierValue
+from revolt.values.prior import PriorFrontierValue
 
 
-def revolt_agent(**agent_keys) -> ReVoLTAgent:
-    ag = agent_from_yaml(("agent=revolt",), **agent_keys)
+def revolt_agent(*overrides: str, **agent_keys) -> ReVoLTAgent:
+    ag = agent_from_yaml(("agent=revolt", *overrides), **agent_keys)
     assert isinstance(ag, ReVoLTAgent)
     return ag
 
@@ -33,8 +35,9 @@ def sim():
 
 def test_each_black_ghost_gets_the_p_f_of_its_frontier(sim):
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "gv", key="gv_toy3")
-    ag = revolt_agent(graph={"ghost_value": "frontier"}, value="prior", frontier_value={"open_new_region": 0.2})
-    assert isinstance(ag.frontier_value, PriorFrontierValue) and ag.frontier_value.open_new_region == 0.2
+    ag = revolt_agent("value=prior", "value.open_new_region=0.2")
+    assert isinstance(ag.value_provider, PriorFrontierValue) and ag.value_provider.open_new_region == 0.2
+    assert ag.value_provider.prior is ag.prior  # the agent's own prior, shared
     obs = sim.reset(ep)
     ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
                           agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
@@ -51,7 +54,7 @@ def test_each_black_ghost_gets_the_p_f_of_its_frontier(sim):
     gids = g.ids(NodeType.BLACK_GHOST)
     assert gids
     fronts = {_key(f.point): f for f in ag.core.frontier_points(pose, ag.core.dist)}
-    prov = ag.frontier_value
+    prov = ag.value_provider
     objs = [(o.category, np.asarray(o.position, dtype=np.float64)[:2]) for o in ag.core.objects]
     values = []
     for gid in gids:
@@ -67,8 +70,6 @@ def test_each_black_ghost_gets_the_p_f_of_its_frontier(sim):
 
 
 def test_shipped_revolt_i_and_ablations_value_ghosts_by_p_f_and_bad_combinations_are_config_errors():
-    from revolt.priors.frontier_head import HeadFrontierValue
-
     # the learnt P_f (the frontier head) where the learnt prior is used; the ablations that take the
     # learnt relations away (no priors, counting) value ghosts by their own prior's P_f
     for overrides, kind in ((("experiment=revolt_i",), HeadFrontierValue),
@@ -80,14 +81,16 @@ def test_shipped_revolt_i_and_ablations_value_ghosts_by_p_f_and_bad_combinations
                             (("experiment=ablation", "ablation=no_priors"), PriorFrontierValue),
                             (("experiment=ablation", "ablation=cooccurrence"), PriorFrontierValue)):
         ag = agent_from_yaml(overrides)
-        assert isinstance(ag.frontier_value, kind), overrides
-        assert ag.exploration.graph_kwargs["ghost_value"] == "frontier"
+        assert isinstance(ag.value_provider, kind), overrides
+        assert ag.exploration.value is ag.value_provider
         assert ag.exploration.commit == "frontier", overrides
-    assert isinstance(revolt_agent().frontier_value, HeadFrontierValue)  # agent=revolt alone: the shipped ReVoLT-i
-    assert agent_from_yaml(("agent=revolt_paper",)).frontier_value is None  # the paper's: region values
+    assert isinstance(revolt_agent().value_provider, HeadFrontierValue)  # agent=revolt alone: the shipped ReVoLT-i
+    paper = agent_from_yaml(("table_row=revolt_paper",))  # the paper's: region values, no value
+    assert paper.value_provider is None and paper.exploration.value is None and paper.exploration.commit == "reached"
     with pytest.raises(ConfigError, match="agent.ghosts"):
-        revolt_agent(graph={"ghost_value": "frontier"}, ghosts="planner")
-    with pytest.raises(ConfigError, match="agent.frontier_value"):
-        revolt_agent(graph={"ghost_value": "frontier"}, frontier_value={"beyond_m": 2.0})
-    with pytest.raises(ConfigError, match="open_new_region"):
-        revolt_agent(graph={"ghost_value": "frontier"}, value="prior", frontier_value={"open_new_region": 2.0})
+        revolt_agent(ghosts="planner")
+    revolt_agent("value=none", ghosts="planner")  # without a value the planner's ghosts are fine
+    with pytest.raises(ConfigError, match="beyond_m"):
+        agent_from_yaml(("agent=revolt", "value=prior", "+value.beyond_m=2.0"))
+    with pytest.raises(ConfigError, match="value.open_new_region"):
+        revolt_agent("value=prior", "value.open_new_region=2.0")

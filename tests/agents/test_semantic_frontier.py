@@ -8,7 +8,7 @@ import pytest
 from revolt.agents.semantic_frontier import SemanticFrontierAgent
 from revolt.errors import ConfigError
 from revolt.eval.runner import EpisodeOptions, EpisodeRunner, wants_oracle
-from revolt.priors.frontier_value import PriorFrontierValue
+from revolt.values.prior import PriorFrontierValue
 from revolt.scenes.dataset import toy_house
 from revolt.scenes.episodes import Episode, goals_for_house
 from revolt.simulators.prochouse import ProcHouseSimulator

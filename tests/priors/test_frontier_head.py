@@ -13,7 +13,6 @@ from revolt.priors.checkpoint import CheckpointError, CheckpointNotFound
 from revolt.priors.frontier_data import FrontierSamples, SnapshotParams, house_samples, samples_from_houses
 from revolt.priors.frontier_head import (
     FrontierHead,
-    HeadFrontierValue,
     binary_metrics,
     load_head,
     save_head,
@@ -22,6 +21,7 @@ from revolt.priors.frontier_head import (
 )
 from revolt.scenes.house import Door, House, HouseObject, Region
 from revolt.types import AgentContext, CameraIntrinsics, CameraModel
+from revolt.values.head import HeadFrontierValue
 
 CAM = CameraModel(CameraIntrinsics(80, 60, 79.0))
 
@@ -153,7 +153,7 @@ def test_a_head_checkpoint_of_another_shape_names_file_and_field(tmp_path):
     torch.save({"format": "revolt-priors"}, tmp_path / "other.pt")
     with pytest.raises(CheckpointError, match="format"):
         load_head(tmp_path / "other.pt")
-    with pytest.raises(CheckpointNotFound, match="agent.head_checkpoint"):
+    with pytest.raises(CheckpointNotFound, match="value.checkpoint"):
         load_head(tmp_path / "none.pt")
 
 
@@ -164,7 +164,7 @@ def test_the_shipped_head_loads_and_the_provider_uses_it_on_the_agents_evidence(
     objs = [SimpleNamespace(category="toilet", position=np.array([5.0, 2.0])),   # beyond the first frontier
             SimpleNamespace(category="bed", position=np.array([-1.0, 0.0])),     # around both
             SimpleNamespace(category="no_such_thing", position=np.array([0.5, 0.0]))]
-    prov.attach(objects=lambda: objs, grid=lambda: None)
+    prov.bind(SimpleNamespace(objects=objs, grid=None))  # the agent's core: its memory
     prov.reset(AgentContext(target="toilet", camera=CAM))
     pts = np.array([[4.0, 2.0], [0.0, 0.0]])
     dirs = np.array([[1.0, 0.0], [0.0, -1.0]])
@@ -181,15 +181,15 @@ def test_the_shipped_head_loads_and_the_provider_uses_it_on_the_agents_evidence(
 
 
 def test_semantic_frontier_selects_the_head_by_config_and_keeps_the_prior_by_default():
-    from revolt.priors.frontier_value import PriorFrontierValue
     from revolt.testing.compose import agent_from_yaml
+    from revolt.values.prior import PriorFrontierValue
 
     default = agent_from_yaml(["agent=semantic_frontier", "prior=cooccurrence"])
-    assert isinstance(default.exploration.provider, PriorFrontierValue) and default.value == "prior"
-    head = agent_from_yaml(["agent=semantic_frontier", "agent.value=head"])
-    assert isinstance(head.exploration.provider, HeadFrontierValue) and head.prior is None
-    with pytest.raises(ConfigError, match="agent.value"):
-        agent_from_yaml(["agent=semantic_frontier", "agent.value=oracle"])
+    assert isinstance(default.exploration.provider, PriorFrontierValue)
+    head = agent_from_yaml(["agent=semantic_frontier", "value=head"])
+    assert isinstance(head.exploration.provider, HeadFrontierValue) and head.value_provider is head.exploration.provider
+    with pytest.raises(ConfigError, match="agent.value"):  # the old string flag is gone
+        agent_from_yaml(["agent=semantic_frontier"], value="head")
 
 
 def test_the_task_trains_scores_and_caches(tmp_path):

@@ -11,8 +11,9 @@ import pytest
 from revolt.errors import ConfigError
 from revolt.planners.grid import OccupancyGrid
 from revolt.priors.cooccurrence import CooccurrencePrior
-from revolt.priors.frontier_value import (PriorFrontierValue, door_gap, frontier_label_distribution,
+from revolt.priors.frontier_value import (door_gap, frontier_label_distribution,
                                           frontier_value, target_given_label)
+from revolt.values.prior import PriorFrontierValue
 from revolt.priors.revolt_prior import RevoltPrior
 from revolt.priors.uniform import UniformPrior
 
@@ -97,7 +98,7 @@ def test_objects_split_into_around_and_beyond_by_the_frontier_direction(counting
             SimpleNamespace(category=b, position=np.array([1.2, 0.5])),    # ahead, 1.3 m: beyond
             SimpleNamespace(category=t, position=np.array([0.0, -1.9])),   # beside-behind, 1.9 m > 1.5: neither
             SimpleNamespace(category=t, position=np.array([3.0, 0.0]))]    # ahead, 3 m > 2: neither
-    prov.attach(objects=lambda: objs, grid=lambda: None)
+    prov.bind(SimpleNamespace(objects=objs, grid=None))  # the agent's core: its memory
     prov.reset(SimpleNamespace(target=t))  # only the target is read
     p = prov.value(np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]]))
     assert prov.last[0][:3] == ((a,), (b,), False)
@@ -141,7 +142,7 @@ def test_the_provider_uses_pi_one_at_a_door(counting):
     g = _walls(1.0)
     objs = [SimpleNamespace(category=a, position=np.array([1.0, 0.0]))]
     prov = PriorFrontierValue(counting, open_new_region=0.0)
-    prov.attach(objects=lambda: objs, grid=lambda: g)
+    prov.bind(SimpleNamespace(objects=objs, grid=g))
     prov.reset(SimpleNamespace(target=t))  # only the target is read
     p = prov.value(np.array([[2.0, 0.0], [0.0, 2.5]]), np.array([[1.0, 0.0], [0.0, 1.0]]))
     assert [e[2] for e in prov.last] == [True, False]
@@ -150,9 +151,9 @@ def test_the_provider_uses_pi_one_at_a_door(counting):
 
 
 def test_bad_settings_name_the_field(counting):
-    with pytest.raises(ConfigError, match="agent.open_new_region"):
+    with pytest.raises(ConfigError, match="value.open_new_region"):
         PriorFrontierValue(counting, open_new_region=1.5)
-    with pytest.raises(ConfigError, match="agent.door_width_m"):
+    with pytest.raises(ConfigError, match="value.door_width_m"):
         PriorFrontierValue(counting, door_width_m=0)
     prov = PriorFrontierValue(counting)
     with pytest.raises(RuntimeError):

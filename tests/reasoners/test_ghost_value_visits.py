@@ -1,4 +1,4 @@
-"""Issue 15 items 1-2: a black ghost's ω from its own frontier (``ghost_value=frontier``) and
+"""Issue 15 items 1-2: a black ghost's ω from its own frontier (an agent's ``value=``) and
 visit counts on the branch a ghost opens from (``reasoner.ghost_visits=branch``)."""
 from __future__ import annotations
 
@@ -25,9 +25,9 @@ def uct(**kw) -> UCTReasoner:
     return r
 
 
-def room_with_two_ghosts(ghost_value: str):
+def room_with_two_ghosts():
     """root R with a sofa clique; two ghosts G1 (east), G2 (west) leaving R."""
-    g = TopoGraph(govern_max_m=2.0, ghost_value=ghost_value)
+    g = TopoGraph(govern_max_m=2.0)
     R = g.add_vertex([0.0, 0.0])
     q = g.add_clique([0.5, 0.5])
     g.add_object("sofa", [0.5, 0.5], q)
@@ -38,15 +38,11 @@ def room_with_two_ghosts(ghost_value: str):
 
 def test_region_ghosts_share_their_regions_value_frontier_ghosts_get_their_own():
     p = TablePrior(TABLE)
-    g, R, G1, G2 = room_with_two_ghosts("region")
+    g, R, G1, G2 = room_with_two_ghosts()
     g.refresh_values(p, "toilet")
-    assert g.omega(G1) == pytest.approx(g.omega(G2))
+    assert g.omega(G1) == pytest.approx(g.omega(G2))  # nobody set a value (value=none): the region's
     region = g.omega(G1)
-    g.set_ghost_values({G1: 0.9, G2: 0.1})  # ignored by the region mode
-    assert g.omega(G1) == pytest.approx(region)
-
-    g, R, G1, G2 = room_with_two_ghosts("frontier")
-    g.refresh_values(p, "toilet")
+    assert region == pytest.approx(p.objects_value(["sofa"], "toilet"))
     assert g.omega(G1) == pytest.approx(region)  # no P_f set yet: the region value
     g.set_ghost_values({G1: 0.9, G2: 0.1})
     assert g.omega(G1) == pytest.approx(0.9) and g.omega(G2) == pytest.approx(0.1)
@@ -62,13 +58,11 @@ def test_region_ghosts_share_their_regions_value_frontier_ghosts_get_their_own()
 
 
 def test_set_ghost_values_rejects_non_ghosts_and_values_outside_0_1():
-    g, R, G1, _ = room_with_two_ghosts("frontier")
+    g, R, G1, _ = room_with_two_ghosts()
     with pytest.raises(ValueError, match="not a black ghost"):
         g.set_ghost_values({R: 0.5})
     with pytest.raises(ValueError, match=r"\[0, 1\]"):
         g.set_ghost_values({G1: 1.5})
-    with pytest.raises(ValueError, match="ghost_value"):
-        TopoGraph(ghost_value="doorway")
 
 
 def branchy():

@@ -156,9 +156,9 @@ def test_values_are_cached_and_recomputed_only_when_objects_change():
     assert ("objects", ("sink",)) in p2.calls
 
 
-def test_black_ghost_value_is_the_rollout_of_the_regions_on_its_tree_path():
+def test_black_ghost_value_is_the_value_of_the_region_it_opens_from():
     p = prior(rollouts={("counter",): 0.05, ("sink",): 0.9})
-    g = TopoGraph(govern_max_m=2.0, ghost_value="rollout")
+    g = TopoGraph(govern_max_m=2.0)
     g.update(local_graph([[0.0, 0.0], [5.0, 0.0]], edges=[[0, 1]],
                          cliques=[clique(1.0, 0.0, ("sink", 1.0, 0.0))]), Pose2D(0.0, 0.0, 0.0))
     g.update(local_graph([[5.0, 0.0], [9.0, 0.0]], edges=[[0, 1]],
@@ -170,40 +170,22 @@ def test_black_ghost_value_is_the_rollout_of_the_regions_on_its_tree_path():
     g.refresh_values(p, "toilet")
     # regions along the path: root's (sink), then (counter) around x = 5; x = 9 governs nothing
     assert g.region_sequence(ghost) == [("sink",), ("counter",)]
-    assert g.omega(ghost) == pytest.approx(0.05)
-    assert ("rollout", (("sink",), ("counter",))) in p.calls
-
-
-def test_ghost_value_modes_region_and_mean():
-    p = prior(rollouts={("counter",): 0.05, ("sink",): 0.9})
-
-    def build(mode):
-        g = TopoGraph(govern_max_m=2.0, ghost_value=mode)
-        g.update(local_graph([[0.0, 0.0], [5.0, 0.0]], edges=[[0, 1]],
-                             cliques=[clique(1.0, 0.0, ("sink", 1.0, 0.0))]), Pose2D(0.0, 0.0, 0.0))
-        g.update(local_graph([[5.0, 0.0], [6.0, 1.0]], edges=[[0, 1]],
-                             cliques=[clique(6.0, 0.0, ("counter", 6.0, 0.0))],
-                             ghosts=[(6.5, 1.5, 1, 1.0, 0.0)]), Pose2D(5.0, 0.0, 0.0))
-        (ghost,) = g.ids(NodeType.BLACK_GHOST)
-        g.refresh_values(p, "toilet")
-        return g, ghost
-
-    g, ghost = build("rollout")
-    assert g.region_sequence(ghost) == [("sink",), ("counter",)]
-    assert g.omega(ghost) == pytest.approx(0.05)
-    # region: the value of the objects of the region the ghost is in (its vertex's), 0.1
-    g, ghost = build("region")
+    # the value of the objects of the last region (the one the ghost opens from), no rollout
     assert g.omega(ghost) == pytest.approx(PRIOR_TABLE["counter"])
-    # mean of the two
-    g, ghost = build("mean")
-    assert g.omega(ghost) == pytest.approx(0.5 * (0.05 + PRIOR_TABLE["counter"]))
-    # a ghost whose region has no objects falls back to the rollout
-    g = TopoGraph(govern_max_m=2.0, ghost_value="region")
+    assert not any(c[0] == "rollout" for c in p.calls)
+
+
+def test_a_ghost_whose_region_has_no_objects_takes_the_rollout_and_a_set_value_wins():
+    p = prior(rollouts={("counter",): 0.05, ("sink",): 0.9})
+    g = TopoGraph(govern_max_m=2.0)
     g.update(local_graph([[0.0, 0.0]], ghosts=[(1.0, 0.0, 0, 1.0, 0.0)]), Pose2D(0.0, 0.0, 0.0))
     g.refresh_values(p, "toilet")
-    assert g.omega(g.ids(NodeType.BLACK_GHOST)[0]) == pytest.approx(0.4)
-    with pytest.raises(ValueError, match="ghost_value"):
-        TopoGraph(ghost_value="nearest")
+    (ghost,) = g.ids(NodeType.BLACK_GHOST)
+    assert g.omega(ghost) == pytest.approx(0.4)  # the rollout of the (empty) path: the prior's default
+    g.set_ghost_values({ghost: 0.7})  # an agent's frontier value
+    assert g.omega(ghost) == pytest.approx(0.7)
+    with pytest.raises(TypeError, match="ghost_value"):  # the mode flag is gone (value= picks the source)
+        TopoGraph(ghost_value="region")
 
 
 def test_a_ghost_removed_as_stale_does_not_block_new_ghosts_there():

@@ -294,8 +294,12 @@ def test_online_episode_on_a_corridor_of_rooms():
     """A scripted walk: local graphs along a corridor of rooms, select → walk → arrive."""
     prior = TablePrior(TABLE, sets={("sink", "towel"): 0.9, ("counter",): 0.05, ("sofa",): 0.2},
                        rollouts={("sink", "towel"): 0.9}, rollout_default=0.3)
-    g = TopoGraph(ghost_value="rollout")  # the paper's ghost value
+    g = TopoGraph()
     r = uct(distance_scale_m=10.0)
+
+    def rollout_ghosts():  # the paper's ghost value, given by the caller as an agent's value would be
+        g.set_ghost_values({gid: prior.rollout_value([list(q) for q in g.region_sequence(gid) if q], "toilet")
+                            for gid in g.ids(NodeType.BLACK_GHOST)})
     r.reset("toilet", prior)
 
     rooms = {0: ("sofa",), 6: ("counter",), 12: ("sink", "towel")}
@@ -311,6 +315,8 @@ def test_online_episode_on_a_corridor_of_rooms():
     x, visited = 0.0, []
     for step in range(40):
         g.update(window(x, step), Pose2D(x, 0.0, 0.0), step)
+        g.refresh_values(prior, "toilet")
+        rollout_ghosts()
         pick = _node(r.select(g, [x, 0.0]))
         if pick is None:
             break

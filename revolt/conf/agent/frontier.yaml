@@ -2,8 +2,12 @@
 # drive to the target once detected, STOP near it (revolt/agents/frontier.py).
 #   revolt-eval agent=frontier
 # It uses the detector and controller groups; planner=grid configures its map, any other
-# planner is ignored (the `grid` keys below are used instead).
+# planner is ignored (the `grid` keys below are used instead). It takes a frontier value (value=, none by
+# default): J'(f) = J(f) + value_weight_m * (1 - P_f) [+ value_cost_weight * C_f] (docs/values.md).
+#   revolt-eval agent=frontier value=room_oracle        (the same agent as agent=room_oracle)
 type: frontier
+value_weight_m: 5.0         # w: metres added to the cost of a frontier with P_f = 0 (used with a value)
+value_cost_weight: 0.0      # w_c: metres per metre of the value's expected extra path C_f (where it gives one)
 grid:                       # occupancy grid + frontiers (revolt/planners/grid.py) when planner is not grid
   resolution_m: 0.05        # grid cell, metres
   stride: 2                 # depth pixels used, every stride-th

@@ -3,12 +3,14 @@
 # navigation core (target memory and approach, STOP rule, look-around, stuck recovery) is the frontier
 # agent's (revolt/agents/navigation.py); the exploration strategy is the graph one (docs/agents.md).
 # These defaults are the shipped ReVoLT-i, the best measured configuration (docs/results.md): each
-# black ghost valued by the P_f of its own frontier (graph.ghost_value=frontier) from the trained
-# frontier-value head (value=head), a sub-goal kept while its frontier is there (commit=frontier).
-# The paper-literal configuration (region ghost values, the prior's value, commit until reached) is
-# agent=revolt_paper (conf/agent/revolt_paper.yaml).
+# black ghost valued by the P_f of its own frontier from the agent's value, by default (value: null)
+# the trained frontier-value head (value=head), a sub-goal kept while its frontier is there
+# (commit=frontier). With value=none the ghosts take the paper's values (the region a ghost opens
+# from; the rollout where it has no objects): the paper-literal configuration is
+# `revolt-eval agent=revolt value=none agent.commit=reached` (table_row=revolt_paper).
 # Every key below is a constructor parameter and its default there is the value here.
 #   revolt-eval agent=revolt reasoner=uct planner=voronoi prior=revolt
+#   revolt-eval agent=revolt value=prior                 (each ghost's P_f from the prior group instead)
 type: revolt
 switch_margin: 0.1          # a new node must beat the current sub-goal's score by this to replace it (commit=frontier:
                             # its score now; commit=reached: its score when chosen)
@@ -28,18 +30,7 @@ look_radius_m: 1.5          # at most one look-around within this distance per e
 revisit_types: [clique, vertex]  # with no frontier left, the reasoner picks places not reached in this
                             # episode among these (continuous mode: the house is mapped already);
                             # [] = STOP then, as the frontier baseline
-graph:                      # TopoGraph keyword arguments (merge radii, governed cliques, ...)
-  ghost_value: frontier     # ω of a black ghost: frontier = P_f of the ghost's own frontier (frontier_value
-                            # below; region where a ghost has none; chosen on val, docs/reasoner.md; the
-                            # default here, TopoGraph's own default is region) | region = value of the objects of the region it opens
-                            # from (its vertex's governed cliques; rollout when none) | rollout = the
-                            # c-GraphRNN rollout of the tree path's regions (paper) | mean = both
-frontier_value: null        # ghost_value=frontier: PriorFrontierValue keyword arguments (beyond_radius_m,
-                            # around_radius_m, door_width_m, open_new_region); null = its defaults
-                            # (3.0, 3.0, 1.4, 0.3: agent=semantic_frontier's)
-value: head                 # ghost_value=frontier's P_f from: head (the trained frontier-value head, calibrated,
-                            # docs/priors.md; open_new_region unused) | prior (PriorFrontierValue of the prior group)
-head_checkpoint: null       # value=head: the head checkpoint (null = revolt/assets/priors/frontier_head.pt)
+graph: {}                   # TopoGraph keyword arguments (merge radii, governed cliques, ...)
 commit: frontier            # how long a sub-goal is kept: frontier = while its frontier is there (the ghost within
                             # follow_radius_m of the goal continues it) and no node's score beats its current
                             # score by switch_margin | reached = until the controller reaches or fails it
