@@ -7,12 +7,14 @@ import pytest
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import OmegaConf
 
-from revolt.agents.base import build_agent
+from revolt.agents.base import agent_groups, build_agent
+from revolt.agents.revolt import ReVoLTAgent
+from revolt.errors import ConfigError
 from revolt.plugins import load_plugins
 from revolt.registries import ALL
 
 CONF = Path(__file__).resolve().parents[1] / "revolt" / "conf"
-KIND_GROUPS = ["simulator", "detector", "prior", "reasoner", "planner", "controller", "agent"]
+KIND_GROUPS = ["simulator", "detector", "prior", "reasoner", "planner", "controller", "value", "agent"]
 
 
 def options(group: str) -> list[str]:
@@ -20,12 +22,22 @@ def options(group: str) -> list[str]:
 
 
 def all_group_options() -> list[tuple[str, str]]:
-    return [(g, o) for g in KIND_GROUPS for o in options(g)]
+    # value=none is "no value", not a registered name (test_value_none_is_no_value)
+    return [(g, o) for g in KIND_GROUPS for o in options(g) if (g, o) != ("value", "none")]
 
 
 @pytest.fixture(autouse=True, scope="module")
 def _plugins():
     load_plugins(force=True)
+
+
+def test_value_none_is_no_value(compose):
+    from revolt.values import build_value
+
+    cfg = compose("eval", ["value=none", "agent=frontier"])
+    assert cfg.value.type == "none" and build_value(OmegaConf.to_container(cfg.value)) is None
+    assert build_agent(cfg).value_provider is None
+    assert compose("eval").get("value") is None  # nothing chosen: the agent's own default
 
 
 def test_every_kind_group_has_options():
@@ -41,6 +53,11 @@ def test_option_composes_and_builds(group: str, option: str, compose):
     assert node.type in ALL[group], ALL[group].unknown_message(node.type)
     if group == "agent":
         build_agent(cfg)
+    elif group == "value":
+        from revolt.values import build_value
+
+        prior = OmegaConf.to_container(cfg.prior, resolve=True)
+        assert build_value(OmegaConf.to_container(node, resolve=True), prior=prior) is not None
     elif group == "simulator":
         sim = ALL[group].build(node)
         sim.close()
@@ -125,9 +142,6 @@ _PRESETS: dict[str, dict[str, set[str]]] = {
     "detector": {"semantic_noisy": {"min_pixel_area", "max_range_m", "miss_prob", "confusion_prob",
                                     "false_positives_per_frame"}},
     "reasoner": {"uct_no_bonus": {"bonus"}, "uct_no_distance": {"c2"}},
-    # agent=revolt's named variants (composed from conf/agent/revolt.yaml): the paper-literal
-    # configuration, and ReVoLT-i with the prior's P_f (the ablations without learnt relations)
-    "agent": {"revolt_paper": {"value", "commit"}, "revolt_prior_value": {"value"}},
 }
 
 
@@ -167,6 +181,13 @@ def test_every_preset_composes_and_builds_with_every_agent(preset: str, agent: s
     expected = OmegaConf.to_container(compose("eval", [*shared_home, f"agent={agent}"]).agent, resolve=True)
     cfg = compose("eval", [*shared_home, preset, f"agent={agent}"])
     assert OmegaConf.to_container(cfg.agent, resolve=True) == expected, "a preset changed the agent's own keys"
+    value = cfg.get("value")
+    if value is not None and value.type != "none" and "value" not in agent_groups(agent):
+        # a preset that picks a frontier value (ablation=no_priors: value=prior) with an agent that takes
+        # none (random, oracle, ppo, semexp) is refused, naming the field, rather than silently ignored
+        with pytest.raises(ConfigError, match=f"value: agent {agent} takes no frontier value"):
+            build_agent(cfg)
+        return
     build_agent(cfg)
 
 
@@ -189,16 +210,19 @@ def test_the_default_agent_is_the_shipped_revolt_i_and_the_paper_configuration_i
     shipped = _agent(compose, ["experiment=revolt_i"])
     # the measured best is the default: `revolt-eval` runs the agent experiment=revolt_i runs
     assert _agent(compose, []) == shipped == _agent(compose, ["agent=revolt"])
-    assert (shipped["graph"]["ghost_value"], shipped["value"], shipped["commit"]) == ("frontier", "head", "frontier")
-    # agent=revolt_paper is the configuration agent=revolt had before: exactly the paper's three choices differ
-    assert _diff(shipped, _agent(compose, ["agent=revolt_paper"])) == {
-        "graph.ghost_value": ("frontier", "region"), "value": ("head", "prior"), "commit": ("frontier", "reached")}
+    assert compose("eval", ["experiment=revolt_i"]).get("value") is None  # value: null = agent=revolt's default, head
+    assert ReVoLTAgent.default_value == "head" and shipped["commit"] == "frontier"
+    # table_row=revolt_paper is the configuration agent=revolt had before: no value (region ghost values)
+    # and commit=reached, nothing else
+    assert _diff(shipped, _agent(compose, ["table_row=revolt_paper"])) == {"commit": ("frontier", "reached")}
+    assert compose("eval", ["table_row=revolt_paper"]).value.type == "none"
     # the ablations without learnt relations take the prior's P_f instead of the head, nothing else
     for variant in ("no_priors", "cooccurrence"):
-        assert _diff(shipped, _agent(compose, ["experiment=ablation", f"ablation={variant}"])) == {
-            "value": ("head", "prior")}
+        cfg = compose("eval", ["experiment=ablation", f"ablation={variant}"])
+        assert OmegaConf.to_container(cfg.agent, resolve=True) == shipped and cfg.value.type == "prior"
     for variant in ("full", "no_bonus", "no_distance"):
-        assert _agent(compose, ["experiment=ablation", f"ablation={variant}"]) == shipped
+        cfg = compose("eval", ["experiment=ablation", f"ablation={variant}"])
+        assert OmegaConf.to_container(cfg.agent, resolve=True) == shipped and cfg.get("value") is None
     # experiment=revolt_i keeps its component choices
     cfg = compose("eval", ["experiment=revolt_i"], return_hydra_config=True)
     choices = cfg.hydra.runtime.choices

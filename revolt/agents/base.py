@@ -56,9 +56,10 @@ def default_value_config(name: str | None, cfg: DictConfig | dict[str, Any]) -> 
     path = VALUE_CONF / f"{name}.yaml"
     if not path.is_file():
         return {"type": name}
-    root = cfg if isinstance(cfg, DictConfig) else OmegaConf.create(dict(cfg))
-    merged = OmegaConf.merge(root, {"value": OmegaConf.load(path)})
-    out = OmegaConf.to_container(merged["value"], resolve=True)
+    root = OmegaConf.merge(cfg) if isinstance(cfg, DictConfig) else OmegaConf.create(dict(cfg))  # a copy
+    OmegaConf.set_struct(root, False)
+    root["value"] = OmegaConf.load(path)
+    out = OmegaConf.to_container(root["value"], resolve=True)
     assert isinstance(out, dict)
     return out  # type: ignore[return-value]
 

@@ -55,7 +55,7 @@ def test_agent_yaml_keys_are_parameters_with_equal_defaults(name):
     yaml = cfg["agent"]
     cls = AGENTS.get(yaml["type"])
     if name != yaml["type"]:
-        # a named variant (agent=revolt_paper: conf/agent/revolt.yaml plus the keys it changes on
+        # a named variant (conf/agent/<name>.yaml: another agent's file plus the keys it changes on
         # purpose): its keys must still be parameters, and every key it does not set is the base's
         base = OmegaConf.to_container(compose_eval([f"agent={yaml['type']}"]), resolve=True)["agent"]
         changed = {k for k in yaml if yaml[k] != base.get(k)}
@@ -64,7 +64,7 @@ def test_agent_yaml_keys_are_parameters_with_equal_defaults(name):
     else:
         _check(cls, yaml, f"conf/agent/{name}.yaml")
     # ... and every constructor default is in the YAML (one source of defaults)
-    groups = {"detector", "prior", "reasoner", "planner", "controller", "seed"}
+    groups = {"detector", "prior", "reasoner", "planner", "controller", "value", "seed"}
     missing = sorted(set(_defaults(cls)) - set(yaml) - groups)
     assert not missing, f"conf/agent/{name}.yaml lacks {missing}"
     for sub, target in (("grid", GridPlanner), ("graph", TopoGraph)):
@@ -72,7 +72,7 @@ def test_agent_yaml_keys_are_parameters_with_equal_defaults(name):
             _check(target, yaml[sub], f"conf/agent/{name}.yaml {sub}",
                    skip=() if name == yaml["type"] else tuple(yaml[sub]))
     # the agent gets only the component groups it names
-    assert set(agent_groups(yaml["type"])) <= {"detector", "prior", "reasoner", "planner", "controller"}
+    assert set(agent_groups(yaml["type"])) <= {"detector", "prior", "reasoner", "planner", "controller", "value"}
 
 
 @pytest.mark.parametrize("name", group_options("reasoner"))
@@ -88,9 +88,10 @@ def test_reasoner_yaml_keys_are_parameters_with_equal_defaults(name):
 
 
 def test_builders_pass_only_the_groups_an_agent_names():
-    assert agent_groups("frontier") == ("detector", "planner", "controller")
-    assert agent_groups("room_oracle") == ("detector", "planner", "controller")
-    assert agent_groups("revolt") == ("detector", "prior", "reasoner", "planner", "controller")
+    # the frontier family takes a value (and the prior a value=prior builds from)
+    assert agent_groups("frontier") == ("detector", "prior", "planner", "controller", "value")
+    assert agent_groups("room_oracle") == agent_groups("subtree_oracle") == agent_groups("frontier")
+    assert agent_groups("revolt") == ("detector", "prior", "reasoner", "planner", "controller", "value")
     assert agent_groups("random") == ()
 
 
