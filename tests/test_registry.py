@@ -166,7 +166,13 @@ def test_repr_is_a_table():
 
 
 def test_project_registries_check_their_base_class():
-    assert set(ALL) == {"simulator", "detector", "prior", "reasoner", "planner", "controller", "agent"}
+    assert set(ALL) == {"simulator", "detector", "prior", "reasoner", "planner", "controller", "value", "agent"}
+    from revolt.core import FrontierValueProvider
+    from revolt.registries import VALUES
+
+    assert VALUES.base is FrontierValueProvider
+    with pytest.raises(TypeError, match="must subclass revolt.core.exploration.FrontierValueProvider"):
+        VALUES.add("not_a_value", dict)
     assert PLANNERS.base is Planner
     with pytest.raises(TypeError, match="must subclass revolt.core.planner.Planner"):
         PLANNERS.add("not_a_planner", dict)

@@ -19,8 +19,8 @@ component needs other inputs than the embedded simulator's tiny houses. A compon
 backend is not installed (habitat-sim, say) is skipped with the import error as the reason.
 
 Suites: :mod:`.simulator`, :mod:`.detector`, :mod:`.prior`, :mod:`.controller` (this module's
-siblings). The reasoner, planner and agent suites (:mod:`.reasoner`, :mod:`.planner`,
-:mod:`.agent`) derive from :class:`Contract`, which parametrises ``name`` itself over the
+siblings). The reasoner, planner, value and agent suites (:mod:`.reasoner`, :mod:`.planner`,
+:mod:`.value`, :mod:`.agent`) derive from :class:`Contract`, which parametrises ``name`` itself over the
 registry at collection time (its ``pytest_generate_tests``); a plugin subclasses them and sets
 ``names`` to its components (see ``plugins/revolt-example/tests``). Components are built from
 their shipped YAML, as ``revolt-eval`` builds them.
