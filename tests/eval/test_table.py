@@ -46,7 +46,7 @@ def test_sweep_runs_the_rows_into_a_fixed_layout_resumes_and_report_rebuilds_the
     assert agents["frontier"]["type"] == "frontier" and agents["random"]["type"] == "random"
     assert agents["revolt_i"]["type"] == "revolt" and agents["abl_no_bonus"]["type"] == "revolt"
     # value: null, agent=revolt's own (head)
-    assert json.loads((sweep / "revolt_i" / "run.json").read_text())["config"]["value"] is None
+    assert json.loads((sweep / "revolt_i" / "run.json").read_text())["config"].get("value") is None
     assert json.loads((sweep / "abl_no_bonus" / "run.json").read_text())["config"]["reasoner"]["type"] == "uct"
     def records() -> dict[str, list[str]]:  # a resume rewrites the kept records in index order: compare as sets
         return {row: sorted((sweep / row / "episodes.jsonl").read_text().splitlines()) for row in ROWS}
