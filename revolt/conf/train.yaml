@@ -111,18 +111,18 @@ frontier:                   # task=frontier_head (revolt/priors/frontier_head.py
 scene_graph:                # task=scene_graph (revolt/priors/scene_graph_task.py): P(target in the subtree beyond f) on the partial scene graph
   train:                    # rollouts on these training houses (an eval split of its own name, generated on first use)
     split: sg_train         # a split name beyond train/val/test (seeds from its name: disjoint from theirs)
-    houses: 50
+    houses: 60
     episodes_per_house: 4
-    episodes: 100           # episodes per agent (the agents take turns over the split's episodes)
+    episodes: 120           # episodes per agent (the agents take turns over the split's episodes)
   val:                      # held-out rollouts: the metrics (scene_graph_metrics.json)
     split: val              # revolt-eval's val houses (20)
     houses: 20
     episodes_per_house: 10
     episodes: 30            # per agent
     stride: 3               # every stride-th episode of the split (spread over the houses)
-  agents:                   # name -> revolt-eval overrides of the agents whose rollouts are recorded
-    frontier: [agent=frontier]
-    revolt: [agent=revolt]
+  agents:                   # the agents whose rollouts are recorded: revolt-eval overrides, one string each
+    - agent=frontier        #   (space-separated; the string names the agent in the samples)
+    - agent=revolt
   every: 3                  # record every this-many-th frontier valuation of an episode
   workers: 2                # episode processes
   bootstrap: 200            # bootstrap resamples (over houses) of the metrics' intervals

@@ -174,6 +174,9 @@ class PartialSceneGraph:
         stub_door: ``(N,)`` door gap. stub_dist: ``(N,)`` straight-line distance to the robot, metres.
         stub_around, stub_beyond: ``(N, C)`` bool, ``A_f`` and ``B_f`` (the frontier head's evidence).
         step: the episode step. known_m2: the known area, m².
+        region_centroid: ``(R, 2)``; stub_xy, stub_dir: ``(N, 2)`` the frontiers' points and
+            directions; known_centroid: ``(2,)`` the centroid of the known cells; start_xy: ``(2,)``
+            where the episode started (all episode frame, metres).
     """
 
     region_cats: np.ndarray
@@ -189,7 +192,11 @@ class PartialSceneGraph:
     stub_beyond: np.ndarray
     step: int = 0
     known_m2: float = 0.0
-    extra: dict[str, Any] = field(default_factory=dict)
+    region_centroid: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.float32))
+    stub_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.float32))
+    stub_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.float32))
+    known_centroid: np.ndarray = field(default_factory=lambda: np.zeros(2, np.float32))
+    start_xy: np.ndarray = field(default_factory=lambda: np.zeros(2, np.float32))
 
     @property
     def num_regions(self) -> int:
@@ -254,13 +261,20 @@ def build_partial_graph(grid: Any, objects: Sequence[Any], points_xy: np.ndarray
         a, b = frontier_evidence(p, d, objs, around_radius_m, beyond_radius_m)
         around[i, [cidx[c] for c in a]] = True
         beyond[i, [cidx[c] for c in b]] = True
-    known = float(np.count_nonzero(np.asarray(grid.free) | occ)) * float(grid.resolution_m) ** 2
+    known_cells = np.argwhere(np.asarray(grid.free) | occ)
+    known = float(len(known_cells)) * float(grid.resolution_m) ** 2
+    known_c = (np.asarray(grid.cell_to_world(known_cells.mean(0)), dtype=np.float64) if len(known_cells)
+               else np.asarray(robot_xy, dtype=np.float64)[:2])
+    vis = np.asarray(visited_xy, dtype=np.float64).reshape(-1, 2)
+    start = vis[0] if len(vis) else np.asarray(robot_xy, dtype=np.float64)[:2]
     return PartialSceneGraph(
         region_cats=region_cats, region_area=seg.area_m2.astype(np.float32), region_visited=visited,
         region_current=current, region_stubs=region_stubs, edges=seg.edges.astype(np.int64),
         stub_region=stub_region.astype(np.int64), stub_door=doors,
         stub_dist=np.linalg.norm(pts - np.asarray(robot_xy, dtype=np.float64)[None, :2], axis=1).astype(np.float32),
-        stub_around=around, stub_beyond=beyond, step=int(step), known_m2=known)
+        stub_around=around, stub_beyond=beyond, step=int(step), known_m2=known,
+        region_centroid=seg.centroid.astype(np.float32).reshape(-1, 2), stub_xy=pts.astype(np.float32),
+        stub_dir=dirs.astype(np.float32), known_centroid=known_c.astype(np.float32), start_xy=start.astype(np.float32))
 
 
 def beyond_region(house: Any, to_world: Any, point: np.ndarray, direction: np.ndarray, lookahead_m: float = 0.5) -> Any:

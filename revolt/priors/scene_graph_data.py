@@ -40,7 +40,7 @@ from revolt.types import Pose2D
 log = logging.getLogger(__name__)
 
 #: the agents whose rollouts are recorded by default (eval config overrides)
-DEFAULT_AGENTS = {"frontier": ["agent=frontier"], "revolt": ["agent=revolt"]}
+DEFAULT_AGENTS = {"agent=frontier": ["agent=frontier"], "agent=revolt": ["agent=revolt"]}
 
 
 # ---------------------------------------------------------------------------------------------- recording
@@ -55,6 +55,10 @@ class RecordingValue:
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.inner, name)
+
+    def bind(self, core: Any) -> None:
+        if self.inner is not None:
+            self.inner.bind(core)
 
     def reset(self, context: Any) -> None:
         if self.inner is not None:
@@ -138,8 +142,8 @@ class EpisodeRecorder:
 def _install(agent: Any, rec: EpisodeRecorder) -> None:
     """Put a :class:`RecordingValue` where ``agent`` values its frontiers."""
     ex = agent.exploration
-    if hasattr(ex, "frontier_value") and getattr(ex, "frontier_value", None) is not None:  # ReVoLT's ghost values
-        ex.frontier_value = RecordingValue(ex.frontier_value, rec)
+    if getattr(ex, "value", None) is not None:  # ReVoLT's ghost values
+        ex.value = RecordingValue(ex.value, rec)
         return
     target = getattr(ex, "fallback", ex)
     target.provider = RecordingValue(getattr(target, "provider", None), rec)
@@ -177,7 +181,9 @@ class SceneGraphSamples:
             region_visited=a["region_visited"][r0:r1], region_current=a["region_current"][r0:r1],
             region_stubs=a["region_stubs"][r0:r1], edges=a["edges"][e0:e1], stub_region=a["stub_region"][n0:n1],
             stub_door=a["stub_door"][n0:n1], stub_dist=a["stub_dist"][n0:n1], stub_around=a["stub_around"][n0:n1],
-            stub_beyond=a["stub_beyond"][n0:n1], step=int(a["snap_step"][s]), known_m2=float(a["snap_known"][s]))
+            stub_beyond=a["stub_beyond"][n0:n1], step=int(a["snap_step"][s]), known_m2=float(a["snap_known"][s]),
+            region_centroid=a["region_centroid"][r0:r1], stub_xy=a["stub_xy"][n0:n1], stub_dir=a["stub_dir"][n0:n1],
+            known_centroid=a["snap_known_centroid"][s], start_xy=a["snap_start"][s])
 
     def stub_slice(self, s: int) -> slice:
         return slice(int(self.arrays["stub_ptr"][s]), int(self.arrays["stub_ptr"][s + 1]))
@@ -194,7 +200,7 @@ class SceneGraphSamples:
 
 
 LABEL_KEYS = ("next_label", "next_holds", "subtree_holds", "subtree_dist", "subtree_size")
-SNAP_KEYS = ("snap_house", "snap_episode", "snap_agent", "snap_target", "snap_step", "snap_known")
+SNAP_KEYS = ("snap_house", "snap_episode", "snap_agent", "snap_target")
 
 
 def _concat(parts: list[tuple[PartialSceneGraph, dict[str, np.ndarray], dict[str, Any]]], categories: list[str],
@@ -217,6 +223,11 @@ def _concat(parts: list[tuple[PartialSceneGraph, dict[str, np.ndarray], dict[str
         "stub_dist": cat([x.stub_dist for x in g], (0,), np.float32),
         "stub_around": cat([x.stub_around for x in g], (0, n_c), bool),
         "stub_beyond": cat([x.stub_beyond for x in g], (0, n_c), bool),
+        "region_centroid": cat([x.region_centroid.reshape(-1, 2) for x in g], (0, 2), np.float32),
+        "stub_xy": cat([x.stub_xy.reshape(-1, 2) for x in g], (0, 2), np.float32),
+        "stub_dir": cat([x.stub_dir.reshape(-1, 2) for x in g], (0, 2), np.float32),
+        "snap_known_centroid": np.array([x.known_centroid for x in g], np.float32).reshape(-1, 2),
+        "snap_start": np.array([x.start_xy for x in g], np.float32).reshape(-1, 2),
         "snap_step": np.array([x.step for x in g], np.int64),
         "snap_known": np.array([x.known_m2 for x in g], np.float64),
     }
@@ -248,7 +259,7 @@ def load_samples(path: Path) -> SceneGraphSamples:
 
 # ---------------------------------------------------------------------------------------------- collection
 #: bumped when the recorded samples change meaning (the cache key holds it)
-SAMPLES_VERSION = 1
+SAMPLES_VERSION = 3
 
 
 def _source_digest() -> str:
@@ -335,7 +346,7 @@ def collect(split: str, houses: int, episodes_per_house: int, episodes: int, cat
 
     agents = dict(agents or DEFAULT_AGENTS)
     base = [f"split={split}", f"dataset.houses={houses}", f"dataset.episodes_per_house={episodes_per_house}",
-            "eval.workers=1", *(["dataset.new_split=true"] if new_split else []), *root_overrides]
+            "episodes=all", "eval.workers=1", *(["dataset.new_split=true"] if new_split else []), *root_overrides]
     path, req = cache_path(split, houses, episodes_per_house, episodes, categories, region_labels, cache_dir, agents,
                            every, episode_stride)
     if path.is_file() and not force:

@@ -8,8 +8,9 @@ partial scene graph (:mod:`revolt.priors.scene_graph`), trained for what the rea
   whether the robot has been in it / is in it, its frontiers; the paper's GCN region embedding
   :math:`\\mathbf{r}(O)` of its objects and that net's label distribution :math:`p(l \\mid O)`;
 * a **stub node** per frontier: door gap, distance to the robot, the categories glimpsed beyond
-  it, and the c-GraphRNN rollout's next-region distribution :math:`p(l' \\mid O_{region})` from
-  its region;
+  it, the c-GraphRNN rollout's next-region distribution :math:`p(l' \\mid O_{region})` from
+  its region, and where it lies in the known map (how far it faces away from the centroid of the
+  known cells and of its region, its distance from them and from the start);
 * **graph features**: every category seen, the best :math:`p(l \\mid O_r)` over the regions of
   each label (which room kinds have been seen — a house has its required rooms), the number of
   regions, the known area and the step.
@@ -72,7 +73,7 @@ class Featurizer:
 
     @property
     def stub_dim(self) -> int:
-        return 2 + self.C + self.L
+        return 2 + self.C + self.L + 5
 
     @property
     def node_dim(self) -> int:
@@ -91,6 +92,24 @@ class Featurizer:
             nxt = self.prior._next((key,))
             hit = self._memo[key] = (r, lab, nxt)
         return hit
+
+    @staticmethod
+    def _geometry(g: PartialSceneGraph, j: int, reg: int) -> np.ndarray:
+        """Where a frontier lies in the known map: how much it faces away from the known part's
+        centroid, its distance from there and from the start, and the same against its region."""
+        p = np.asarray(g.stub_xy[j], dtype=np.float64)
+        d = np.asarray(g.stub_dir[j], dtype=np.float64)
+
+        def facing(c: np.ndarray) -> tuple[float, float]:
+            v = p - np.asarray(c, dtype=np.float64)
+            n = float(np.hypot(*v))
+            return (float(v @ d) / n if n > 1e-6 else 0.0), n
+
+        out_known, d_known = facing(g.known_centroid)
+        out_reg, d_reg = facing(g.region_centroid[reg]) if reg >= 0 and len(g.region_centroid) > reg else (0.0, 0.0)
+        d_start = float(np.hypot(*(p - np.asarray(g.start_xy, dtype=np.float64))))
+        return np.array([out_known, min(d_known / 10.0, 3.0), min(d_start / 10.0, 3.0), out_reg,
+                         min(d_reg / 5.0, 3.0)], np.float32)
 
     def __call__(self, g: PartialSceneGraph) -> dict[str, np.ndarray]:
         """``x`` ``(R + N, node_dim)`` (regions first), ``edge_index`` ``(2, E)``, ``stub_region``
@@ -118,6 +137,7 @@ class Featurizer:
             x[row, s0 + 2:s0 + 2 + C] = g.stub_beyond[j]
             reg = int(g.stub_region[j])
             x[row, s0 + 2 + C:s0 + 2 + C + L] = self._region(keys[reg] if reg >= 0 else ())[2]
+            x[row, s0 + 2 + C + L:s0 + self.stub_dim] = self._geometry(g, j, reg)
         src, dst = [], []
         for a, b in np.asarray(g.edges, dtype=np.int64).reshape(-1, 2):
             src += [a, b]

@@ -318,7 +318,7 @@ def _samples(c: dict[str, Any], part: str, cats: list[str], labs: list[str]) -> 
     paths = c.get("paths", {})
     root = [f"paths.data_dir={paths['data_dir']}", f"paths.cache_dir={paths['cache_dir']}"] if paths.get("data_dir") else []
     p = collect(str(d["split"]), int(d["houses"]), int(d["episodes_per_house"]), int(d["episodes"]), cats, labs,
-                paths.get("cache_dir") or "~/.cache/revolt/cache", agents={k: list(v) for k, v in dict(sg["agents"]).items()},
+                paths.get("cache_dir") or "~/.cache/revolt/cache", agents={str(a): str(a).split() for a in sg["agents"]},
                 every=int(sg["every"]), workers=int(sg["workers"]), root_overrides=root,
                 new_split=str(d["split"]) not in ("train", "val", "test"), episode_stride=int(d.get("stride", 1)))
     return load_samples(p)
@@ -364,7 +364,7 @@ def run(c: dict[str, Any]) -> dict[str, Any]:
     if mode == "train":
         save_model(net, cats, labs, out_dir / "scene_graph.pt", dict(SEGMENT_DEFAULTS), str(prior.checkpoint_path),
                    meta={"seed": int(c["seed"]), "train": dict(sg["train"]), "val": dict(sg["val"]),
-                         "agents": dict(sg["agents"]), "best_epoch": info.get("best_epoch"),
+                         "agents": list(sg["agents"]), "best_epoch": info.get("best_epoch"),
                          "val_metrics": {k: {kk: v[kk]["auc"] for kk in v} for k, v in metrics["table"].items()}})
     (out_dir / "scene_graph_metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
     print(f"{metrics['pairs']} (frontier, target) pairs on {metrics['houses']} held-out houses "

@@ -5,6 +5,8 @@ the expected extra cost to reach it. Importing this package registers the built-
 
 * ``prior`` (:class:`~revolt.values.prior.PriorFrontierValue`): from the relation prior;
 * ``head`` (:class:`~revolt.values.head.HeadFrontierValue`): the trained frontier-value head;
+* ``scene_graph`` (:class:`~revolt.values.scene_graph.SceneGraphValue`): the scene-graph model
+  on the agent's whole partial scene graph (subtree probability and expected extra path);
 * ``room_oracle``, ``subtree_oracle``, ``category_oracle`` (:mod:`revolt.values.oracle`): ground
   truth through ``AgentContext.oracle`` (``uses_oracle``), the ceilings.
 
@@ -22,6 +24,7 @@ from revolt.registries import VALUES
 from revolt.values import head as _head  # noqa: F401  (value=head)
 from revolt.values import oracle as _oracle  # noqa: F401  (value=room_oracle | subtree_oracle | category_oracle)
 from revolt.values import prior as _prior  # noqa: F401  (value=prior)
+from revolt.values import scene_graph as _scene_graph  # noqa: F401  (value=scene_graph)
 
 #: ``value.type`` of "no value" (``conf/value/none.yaml``)
 NONE = "none"

@@ -19,13 +19,16 @@ from revolt.core.exploration import FrontierValueProvider
 from revolt.errors import ConfigError
 from revolt.priors.scene_graph import build_partial_graph, segment_regions
 from revolt.priors.scene_graph_model import Featurizer, load_model, to_batch
+from revolt.registries import VALUES
 from revolt.types import AgentContext, Pose2D
+from revolt.values.memory import grid_of, objects_of
 
 __all__ = ["SceneGraphValue"]
 
 
+@VALUES.register("scene_graph")
 class SceneGraphValue(FrontierValueProvider):
-    """The scene-graph value (module docstring).
+    """The scene-graph value (module docstring); it reads the bound core's ``grid`` and ``objects``.
 
     Args:
         checkpoint: the scene-graph checkpoint (``None`` = ``revolt/assets/priors/scene_graph.pt``).
@@ -54,8 +57,6 @@ class SceneGraphValue(FrontierValueProvider):
         self.door_width_m, self.around_radius_m = float(door_width_m), float(around_radius_m)
         self.beyond_radius_m, self.visit_spacing_m = float(beyond_radius_m), float(visit_spacing_m)
         self.core: Any = None
-        self._objects: Any = None
-        self._grid: Any = None
         self.target_index: int | None = None
         self._seg_key: Any = None
         self._seg: Any = None
@@ -67,13 +68,8 @@ class SceneGraphValue(FrontierValueProvider):
         """The navigation core whose ``grid`` and ``objects`` are read."""
         self.core = core
 
-    def attach(self, objects: Any, grid: Any) -> None:
-        self._objects, self._grid = objects, grid
-
     def _memory(self) -> tuple[Any, Any]:
-        if self.core is not None:
-            return self.core.grid, self.core.objects
-        return self._grid(), self._objects()
+        return grid_of(self.core), list(objects_of(self.core))
 
     # -- the contract -------------------------------------------------------------------------
     def reset(self, context: AgentContext) -> None:
@@ -96,6 +92,8 @@ class SceneGraphValue(FrontierValueProvider):
         pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
         dirs = np.asarray(directions_xy, dtype=np.float64).reshape(-1, 2)
         grid, objects = self._memory()
+        if grid is None:  # not bound to a core (no map): nothing is known, every frontier alike
+            return {"p": np.full(len(pts), 0.5), "cost": np.zeros(len(pts))}
         key = (pts.tobytes(), dirs.tobytes(), self.step, getattr(grid, "_version", None), len(objects))
         if key == self._last_key:
             return self._last
