@@ -81,7 +81,8 @@ def _batches(ds: SceneGraphSamples, feats: list[dict[str, np.ndarray]], snaps: n
 
 def train_model(ds: SceneGraphSamples, feats: list[dict[str, np.ndarray]], fz: Featurizer, hidden: int = 96,
                 layers: int = 3, lr: float = 2e-3, batch: int = 64, epochs: int = 40, patience: int = 5,
-                seed: int = 0, max_minutes: float = 20.0, weight_decay: float = 1e-5) -> tuple[SceneGraphNet, dict[str, Any]]:
+                seed: int = 0, max_minutes: float = 20.0, weight_decay: float = 1e-5,
+                dropout: float = 0.1) -> tuple[SceneGraphNet, dict[str, Any]]:
     """Train on ``ds`` with early stopping on a tenth of its houses (by sorted house id)."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
@@ -89,7 +90,7 @@ def train_model(ds: SceneGraphSamples, feats: list[dict[str, np.ndarray]], fz: F
     hold = set(houses[::10].tolist())
     is_hold = np.array([h in hold for h in ds.arrays["snap_house"]])
     tr, va = np.flatnonzero(~is_hold), np.flatnonzero(is_hold)
-    net = SceneGraphNet(fz.node_dim, fz.graph_dim, fz.C, fz.L, hidden=hidden, layers=layers)
+    net = SceneGraphNet(fz.node_dim, fz.graph_dim, fz.C, fz.L, hidden=hidden, layers=layers, dropout=dropout)
     opt = torch.optim.Adam(net.parameters(), lr=lr, weight_decay=weight_decay)
     val_batches = _batches(ds, feats, va, 256)
     best, best_state, best_epoch, bad = float("inf"), None, -1, 0

@@ -140,3 +140,29 @@ def test_featurizer_and_net_shapes():
     assert out["subtree"].shape == (6, fz.C) and out["label"].shape == (6, fz.L)
     # a batch of two copies gives each copy the same outputs (no leakage across graphs)
     assert torch.allclose(out["subtree"][:3], out["subtree"][3:], atol=1e-5)
+
+
+def test_the_value_is_the_models_subtree_probability_of_the_target():
+    from revolt.priors.scene_graph_model import to_batch
+    from revolt.types import AgentContext
+    from revolt.values.scene_graph import SceneGraphValue
+
+    v = SceneGraphValue()
+    grid = _two_rooms()
+    objs = [SimpleNamespace(category="bed", position=np.array([1.0, 2.5]), rejected=False),
+            SimpleNamespace(category="toilet", position=np.array([9.0, 1.5]), rejected=False)]  # beyond frontier 2
+    v.bind(SimpleNamespace(grid=grid, objects=objs))
+    v.reset(AgentContext(target="toilet", camera=None))
+    v.observe(Pose2D(1.0, 1.5, 0.0))
+    pts, dirs = np.array([[3.9, 1.5], [7.9, 1.5]]), np.array([[0.0, 1.0], [1.0, 0.0]])
+    p = v.value(pts, dirs)
+    g = build_partial_graph(grid, objs, pts, dirs, np.array([1.0, 1.5]), np.array([[1.0, 1.5]]), v.fz.categories,
+                            step=1, segment=v.segment)
+    with torch.inference_mode():
+        ref = torch.sigmoid(v.net(**to_batch([v.fz(g)]))["subtree"][:, v.fz.categories.index("toilet")]).numpy()
+    assert p[0] == pytest.approx(float(ref[0]), abs=1e-6)
+    assert p[1] == 1.0  # the target glimpsed beyond it
+    c = v.expected_cost_m(pts, dirs)
+    assert c.shape == (2,) and c[1] == 0.0 and c[0] >= 0.0
+    with pytest.raises(KeyError, match="unicorn"):
+        v.reset(AgentContext(target="unicorn", camera=None))
