@@ -363,7 +363,10 @@ def run(c: dict[str, Any]) -> dict[str, Any]:
                     "train_frontiers": train_ds.num_stubs, "data_time_s": round(data_s, 1),
                     "train_time_s": round(train_s, 1), "total_time_s": round(time.perf_counter() - t0, 1), **info})
     if mode == "train":
-        save_model(net, cats, labs, out_dir / "scene_graph.pt", dict(SEGMENT_DEFAULTS), str(prior.checkpoint_path),
+        from revolt.priors.checkpoint import load_checkpoint
+
+        prior_hash = str(load_checkpoint(c.get("checkpoint")).get("data_hash", ""))
+        save_model(net, cats, labs, out_dir / "scene_graph.pt", dict(SEGMENT_DEFAULTS), prior_hash,
                    meta={"seed": int(c["seed"]), "train": dict(sg["train"]), "val": dict(sg["val"]),
                          "agents": list(sg["agents"]), "best_epoch": info.get("best_epoch"),
                          "val_metrics": {k: {kk: v[kk]["auc"] for kk in v} for k, v in metrics["table"].items()}})
