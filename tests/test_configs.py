@@ -210,8 +210,8 @@ def test_the_default_agent_is_the_shipped_revolt_i_and_the_paper_configuration_i
     shipped = _agent(compose, ["experiment=revolt_i"])
     # the measured best is the default: `revolt-eval` runs the agent experiment=revolt_i runs
     assert _agent(compose, []) == shipped == _agent(compose, ["agent=revolt"])
-    assert compose("eval", ["experiment=revolt_i"]).get("value") is None  # value: null = agent=revolt's default, head
-    assert ReVoLTAgent.default_value == "head" and shipped["commit"] == "frontier"
+    assert compose("eval", ["experiment=revolt_i"]).get("value") is None  # value: null = agent=revolt's default
+    assert ReVoLTAgent.default_value == "scene_graph" and shipped["commit"] == "frontier"
     # table_row=revolt_paper is the configuration agent=revolt had before: no value (region ghost values)
     # and commit=reached, nothing else
     assert _diff(shipped, _agent(compose, ["table_row=revolt_paper"])) == {"commit": ("frontier", "reached")}

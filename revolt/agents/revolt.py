@@ -57,8 +57,8 @@ class ReVoLTAgent(CoreState, Agent):
     """The hierarchical ReVoLT agent (see the module docstring).
 
     Every default below equals ``conf/agent/revolt.yaml``: the shipped ReVoLT-i, the best measured
-    configuration (``value=head`` by default: every black ghost valued by its frontier's
-    :math:`P_f`; ``commit=frontier``). The paper-literal configuration is ``value=none
+    configuration (``value=scene_graph`` by default, chosen on val over ``value=head``: every black
+    ghost valued by the subtree probability of its frontier; ``commit=frontier``). The paper-literal configuration is ``value=none
     agent.commit=reached`` (``table_row=revolt_paper``).
 
     Args:
@@ -89,7 +89,8 @@ class ReVoLTAgent(CoreState, Agent):
         revisit_types: node types the reasoner picks from when no black ghost and no frontier
             is left (e.g. ``[clique, vertex]``); empty: STOP then, as the frontier baseline.
         value: the ``value`` group's config (:mod:`revolt.values`; ``None`` = :attr:`default_value`,
-            ``head``, the trained frontier-value head; ``{"type": "none"}`` = no value). With a
+            ``scene_graph``, the scene-graph value on the agent's whole partial scene graph;
+            ``{"type": "none"}`` = no value). With a
             value every black ghost's ω is the :math:`P_f` of its own frontier (from this agent's
             remembered objects and occupancy grid; needs ``ghosts=frontier``; a ghost without a
             frontier value takes the region value); without one, the paper's ghost value (the
@@ -113,8 +114,9 @@ class ReVoLTAgent(CoreState, Agent):
     """
 
     name = "revolt"
-    #: the value built when the ``value`` group is ``null``: the trained frontier-value head
-    default_value = "head"
+    #: the value built when the ``value`` group is ``null``: the scene-graph value (chosen on val over
+    #: ``head``: 40 paired episodes, SPL 1.13x; docs/results.md, "Relational reasoning")
+    default_value = "scene_graph"
 
     def __init__(
         self,

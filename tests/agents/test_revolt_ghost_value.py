@@ -16,7 +16,8 @@ from revolt.testing.compose import agent_from_yaml
 from revolt.testing.scenes import toy_episode
 from revolt.topograph import NodeType
 from revolt.types import Action, AgentContext, Pose2D
-from revolt.values.head import HeadFrontierValue
+from revolt.values.head import HeadFrontierValue  # noqa: F401
+from revolt.values.scene_graph import SceneGraphValue
 from revolt.values.prior import PriorFrontierValue
 
 
@@ -70,21 +71,21 @@ def test_each_black_ghost_gets_the_p_f_of_its_frontier(sim):
 
 
 def test_shipped_revolt_i_and_ablations_value_ghosts_by_p_f_and_bad_combinations_are_config_errors():
-    # the learnt P_f (the frontier head) where the learnt prior is used; the ablations that take the
+    # the learnt value (the scene-graph value) where the learnt prior is used; the ablations that take the
     # learnt relations away (no priors, counting) value ghosts by their own prior's P_f
-    for overrides, kind in ((("experiment=revolt_i",), HeadFrontierValue),
-                            (("experiment=revolt_c",), HeadFrontierValue),
-                            (("experiment=revolt_i_small",), HeadFrontierValue),
-                            (("ablation=no_bonus",), HeadFrontierValue),
-                            (("experiment=ablation", "ablation=no_distance"), HeadFrontierValue),
-                            (("experiment=ablation", "ablation=full"), HeadFrontierValue),
+    for overrides, kind in ((("experiment=revolt_i",), SceneGraphValue),
+                            (("experiment=revolt_c",), SceneGraphValue),
+                            (("experiment=revolt_i_small",), SceneGraphValue),
+                            (("ablation=no_bonus",), SceneGraphValue),
+                            (("experiment=ablation", "ablation=no_distance"), SceneGraphValue),
+                            (("experiment=ablation", "ablation=full"), SceneGraphValue),
                             (("experiment=ablation", "ablation=no_priors"), PriorFrontierValue),
                             (("experiment=ablation", "ablation=cooccurrence"), PriorFrontierValue)):
         ag = agent_from_yaml(overrides)
         assert isinstance(ag.value_provider, kind), overrides
         assert ag.exploration.value is ag.value_provider
         assert ag.exploration.commit == "frontier", overrides
-    assert isinstance(revolt_agent().value_provider, HeadFrontierValue)  # agent=revolt alone: the shipped ReVoLT-i
+    assert isinstance(revolt_agent().value_provider, SceneGraphValue)  # agent=revolt alone: the shipped ReVoLT-i
     paper = agent_from_yaml(("table_row=revolt_paper",))  # the paper's: region values, no value
     assert paper.value_provider is None and paper.exploration.value is None and paper.exploration.commit == "reached"
     with pytest.raises(ConfigError, match="agent.ghosts"):

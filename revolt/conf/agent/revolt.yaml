@@ -4,7 +4,8 @@
 # agent's (revolt/agents/navigation.py); the exploration strategy is the graph one (docs/agents.md).
 # These defaults are the shipped ReVoLT-i, the best measured configuration (docs/results.md): each
 # black ghost valued by the P_f of its own frontier from the agent's value, by default (value: null)
-# the trained frontier-value head (value=head), a sub-goal kept while its frontier is there
+# the scene-graph value (value=scene_graph: P(target in the subtree beyond f) on the agent's whole
+# partial scene graph, chosen on val over value=head; docs/results.md), a sub-goal kept while its frontier is there
 # (commit=frontier). With value=none the ghosts take the paper's values (the region a ghost opens
 # from; the rollout where it has no objects): the paper-literal configuration is
 # `revolt-eval agent=revolt value=none agent.commit=reached` (table_row=revolt_paper).

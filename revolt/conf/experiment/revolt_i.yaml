@@ -1,7 +1,7 @@
 # @package _global_
 # ReVoLT-i: the full agent, independent mode (memory cleared every episode), 21 targets, on 300 test
 # episodes. The agent is agent=revolt with its defaults, which are the shipped ReVoLT-i
-# (value: null = value=head, every black ghost valued by its frontier's P_f; commit=frontier; docs/reasoner.md); another agent runs the
+# (value: null = value=scene_graph, every black ghost valued by its frontier's subtree probability; commit=frontier; docs/reasoner.md); another agent runs the
 # same experiment: revolt-eval experiment=revolt_i agent=frontier
 #   revolt-eval experiment=revolt_i
 defaults:
