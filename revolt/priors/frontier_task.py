@@ -120,18 +120,9 @@ def table_text(m: dict[str, Any]) -> str:
 def run_from_config(cfg: Any) -> dict[str, Any]:
     """``revolt-train task=frontier_head``: :func:`run` on ``cfg`` merged over ``conf/train.yaml``
     (a key it does not have is a :class:`ConfigError`); torch's thread count is restored after."""
-    from omegaconf import DictConfig, OmegaConf
+    from revolt.priors.train import run_task
 
-    from revolt.priors.train import _merge
-
-    if isinstance(cfg, DictConfig):
-        cfg = OmegaConf.to_container(cfg, resolve=False)
-    cfg = {k: v for k, v in dict(cfg or {}).items() if k != "rl"}  # task=ppo's block (a defaults entry)
-    threads_before = torch.get_num_threads()
-    try:
-        return run(_merge(cfg))
-    finally:
-        torch.set_num_threads(threads_before)
+    return run_task(run, cfg)
 
 
 def run(c: dict[str, Any]) -> dict[str, Any]:

@@ -381,15 +381,6 @@ def run(c: dict[str, Any]) -> dict[str, Any]:
 
 def run_from_config(cfg: Any) -> dict[str, Any]:
     """``revolt-train task=scene_graph``: :func:`run` on ``cfg`` merged over ``conf/train.yaml``."""
-    from omegaconf import DictConfig, OmegaConf
+    from revolt.priors.train import run_task
 
-    from revolt.priors.train import _merge
-
-    if isinstance(cfg, DictConfig):
-        cfg = OmegaConf.to_container(cfg, resolve=False)
-    cfg = {k: v for k, v in dict(cfg or {}).items() if k not in ("rl", "semexp")}
-    threads_before = torch.get_num_threads()
-    try:
-        return run(_merge(cfg))
-    finally:
-        torch.set_num_threads(threads_before)
+    return run_task(run, cfg)

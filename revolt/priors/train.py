@@ -146,6 +146,20 @@ def evaluate_all(test: SceneGraphDataset, ckpt: dict[str, Any], nets: dict[str, 
 
 
 # -- entry point ---------------------------------------------------------------------------
+def run_task(run: Any, cfg: Any, drop: tuple[str, ...] = ("rl", "semexp")) -> dict[str, Any]:
+    """``run(merged config)`` for a ``revolt-train`` task: ``cfg`` (a DictConfig or a dict) without
+    the other tasks' blocks ``drop`` (defaults entries), merged over ``conf/train.yaml``
+    (:func:`_merge`); torch's thread count is restored after."""
+    if isinstance(cfg, DictConfig):
+        cfg = OmegaConf.to_container(cfg, resolve=False)
+    cfg = {k: v for k, v in dict(cfg or {}).items() if k not in drop}
+    threads_before = torch.get_num_threads()
+    try:
+        return run(_merge(cfg))
+    finally:
+        torch.set_num_threads(threads_before)
+
+
 def run_from_config(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
     """Train (``mode=train``) or evaluate (``mode=eval``) the priors; returns metrics.json's dict.
 
