@@ -128,18 +128,12 @@ def run_from_config(cfg: Any) -> dict[str, Any]:
 def run(c: dict[str, Any]) -> dict[str, Any]:
     """``task=frontier_head`` on the merged ``conf/train.yaml`` dict ``c`` (see module docstring)."""
     from revolt.priors.checkpoint import load_checkpoint
+    from revolt.priors.train import task_setup
     from revolt.registries import PRIORS
     import revolt.priors  # noqa: F401  (registers the built-in priors)
 
     f = dict(c["frontier"])
-    mode = str(c["mode"])
-    if mode not in ("train", "eval"):
-        raise ConfigError("must be 'train' or 'eval'", field="mode", value=mode)
-    threads = c["trainer"].get("threads")
-    if threads:
-        torch.set_num_threads(int(threads))
-    out_dir = Path(c.get("out_dir") or c.get("paths", {}).get("output_dir") or ".")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    mode, out_dir = task_setup(c)
     t0 = time.perf_counter()
     params = SnapshotParams(**dict(f["sampling"]))
     params.check()

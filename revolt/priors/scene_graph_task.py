@@ -328,20 +328,13 @@ def _samples(c: dict[str, Any], part: str, cats: list[str], labs: list[str]) -> 
 def run(c: dict[str, Any]) -> dict[str, Any]:
     """``task=scene_graph`` on the merged ``conf/train.yaml`` dict ``c`` (module docstring)."""
     import revolt.priors  # noqa: F401
-    from revolt.errors import ConfigError
     from revolt.priors.scene_graph import SEGMENT_DEFAULTS
     from revolt.priors.scene_graph_model import load_model
+    from revolt.priors.train import task_setup
     from revolt.registries import PRIORS
 
     sg = dict(c["scene_graph"])
-    mode = str(c["mode"])
-    if mode not in ("train", "eval"):
-        raise ConfigError("must be 'train' or 'eval'", field="mode", value=mode)
-    threads = c["trainer"].get("threads")
-    if threads:
-        torch.set_num_threads(int(threads))
-    out_dir = Path(c.get("out_dir") or c.get("paths", {}).get("output_dir") or ".")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    mode, out_dir = task_setup(c)
     t0 = time.perf_counter()
     prior = PRIORS.build({"type": "revolt", "checkpoint": c.get("checkpoint")})
     cats, labs = list(prior.categories), list(prior.region_labels)

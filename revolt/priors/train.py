@@ -146,6 +146,20 @@ def evaluate_all(test: SceneGraphDataset, ckpt: dict[str, Any], nets: dict[str, 
 
 
 # -- entry point ---------------------------------------------------------------------------
+def task_setup(c: dict[str, Any]) -> tuple[str, Path]:
+    """``(mode, out_dir)`` of a merged task config: ``mode`` checked (``train`` | ``eval``),
+    ``trainer.threads`` applied, the run dir (``out_dir`` or ``paths.output_dir``) created."""
+    mode = str(c["mode"])
+    if mode not in ("train", "eval"):
+        raise ConfigError("must be 'train' or 'eval'", field="mode", value=mode)
+    threads = c["trainer"].get("threads")
+    if threads:
+        torch.set_num_threads(int(threads))
+    out_dir = Path(c.get("out_dir") or c.get("paths", {}).get("output_dir") or ".")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return mode, out_dir
+
+
 def run_task(run: Any, cfg: Any, drop: tuple[str, ...] = ("rl", "semexp")) -> dict[str, Any]:
     """``run(merged config)`` for a ``revolt-train`` task: ``cfg`` (a DictConfig or a dict) without
     the other tasks' blocks ``drop`` (defaults entries), merged over ``conf/train.yaml``
