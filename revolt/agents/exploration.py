@@ -30,6 +30,7 @@ from revolt.core import ControlStatus, FrontierValueProvider, Planner, Prior, Re
 from revolt.core.reasoner import Decision
 from revolt.planners.graph_types import Ghost
 from revolt.topograph import NodeType, TopoGraph
+from revolt.topograph.values import position_key
 from revolt.errors import ConfigError
 from revolt.types import AgentContext, Pose2D
 
@@ -114,7 +115,7 @@ class FrontierExploration(ExplorationStrategy):
             j = self.cost(pose, f)
             if self.provider is not None:
                 j += float(e)
-                self._penalty[_key(f.point)] = float(e)
+                self._penalty[position_key(f.point)] = float(e)
             if j < best_j:
                 best, best_j = f.point, j
         return best, best_j
@@ -125,15 +126,11 @@ class FrontierExploration(ExplorationStrategy):
     def goal_cost_now(self) -> float:
         """The path distance to the current goal now (plus its provider term when it has one)."""
         assert self.core.goal is not None
-        return self.core.path_distance_at(self.core.goal) + self._penalty.get(_key(self.core.goal), 0.0)
+        return self.core.path_distance_at(self.core.goal) + self._penalty.get(position_key(self.core.goal), 0.0)
 
 
 #: how long :class:`GraphExploration` keeps a sub-goal (its ``commit``)
 COMMIT_MODES = ("reached", "frontier")
-
-
-def _key(xy: np.ndarray) -> tuple[int, int]:
-    return int(round(float(xy[0]) * 1000)), int(round(float(xy[1]) * 1000))
 
 
 class GraphExploration(ExplorationStrategy):
@@ -375,26 +372,17 @@ class GraphExploration(ExplorationStrategy):
             v = int(np.argmin(np.sum((V - f.point) ** 2, axis=1))) if len(V) else -1
             out.append(Ghost(position=np.asarray(f.point, dtype=np.float64), vertex=v))
             if self.ghost_cost == "frontier":  # the frontier baseline's cost J, less the path length
-                self._ghost_extra[_key(f.point)] = self.fallback.cost(pose, f) - f.distance_m
+                self._ghost_extra[position_key(f.point)] = self.fallback.cost(pose, f) - f.distance_m
         return out
 
     def _value_ghosts(self) -> None:
         """With a value: each black ghost's ω is the :math:`P_f` of the frontier cluster it stands at
-        (after :meth:`_drop_stale_ghosts` every ghost is at one), from the agent's value (``value=``)."""
+        (after :meth:`_drop_stale_ghosts` every ghost is at one), from the agent's value (``value=``),
+        through the graph's values layer (:meth:`revolt.topograph.NodeValues.value_frontiers`)."""
         assert self.graph is not None and self.value is not None
-        gids = self.graph.ids(NodeType.BLACK_GHOST)
-        values: dict[int, float] = {}
-        if gids and self._frontiers:
-            xy = np.array([f.point for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
-            dirs = np.array([f.direction for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
-            p = np.asarray(self.value.value(xy, dirs), dtype=np.float64).reshape(-1)
-            p = np.clip(np.where(np.isfinite(p), p, 0.0), 0.0, 1.0)
-            by_key = {_key(q): float(v) for q, v in zip(xy, p)}
-            for gid in gids:
-                v = by_key.get(_key(self.graph.node(gid).position))
-                if v is not None:
-                    values[gid] = v
-        self.graph.set_ghost_values(values)
+        xy = np.array([f.point for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
+        dirs = np.array([f.direction for f in self._frontiers], dtype=np.float64).reshape(-1, 2)
+        self.graph.values.value_frontiers(self.value, xy, dirs)
 
     def _drop_stale_ghosts(self, current: list[Ghost]) -> None:
         """Remove the black ghosts that are no longer at a frontier (the area was seen)."""
@@ -419,7 +407,7 @@ class GraphExploration(ExplorationStrategy):
             if i0 < i1 and j0 < j1:
                 out[k] = float(dist[i0:i1, j0:j1].min())
         if self._ghost_extra:
-            out += np.array([self._ghost_extra.get(_key(p), 0.0) for p in np.asarray(xy).reshape(-1, 2)])
+            out += np.array([self._ghost_extra.get(position_key(p), 0.0) for p in np.asarray(xy).reshape(-1, 2)])
         return out
 
     def goal_still_valid(self) -> bool:

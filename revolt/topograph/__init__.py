@@ -56,11 +56,16 @@ subtree totals ``N_i`` computed by :meth:`TopoGraph.tree_stats`.
 
 All positions are episode-frame metres (:mod:`revolt.types`).
 
-Modules: :mod:`~revolt.topograph.nodes` (node types, nodes, tree statistics),
-:mod:`~revolt.topograph.graph` (:class:`TopoGraph`: structure, building, arrivals),
-:mod:`~revolt.topograph.fusion` (fusing local graphs), :mod:`~revolt.topograph.values` (ω),
-:mod:`~revolt.topograph.tree` (tree statistics, path distances).
+The graph's layers are objects with their own state (:class:`TopoGraph` is the node store and
+its tree, and delegates to them): :mod:`~revolt.topograph.objects` (:class:`ObjectLayer`: objects by
+category and their association), :mod:`~revolt.topograph.regions` (:class:`RegionLayer`: governing,
+region sequences), :mod:`~revolt.topograph.tree` (:class:`ReasoningTree`: arrivals, tree statistics,
+path distances), :mod:`~revolt.topograph.values` (:class:`NodeValues`: ω, and the one place an
+agent's frontier value plugs in: :meth:`NodeValues.value_frontiers`) and
+:mod:`~revolt.topograph.fusion` (:class:`LocalGraphFusion`: fusing local graphs).
+:mod:`~revolt.topograph.nodes` has the node types, nodes and tree statistics.
 """
+from revolt.topograph.fusion import LocalGraphFusion
 from revolt.topograph.graph import TopoGraph
 from revolt.topograph.nodes import (
     LEVEL1_TYPES,
@@ -69,5 +74,10 @@ from revolt.topograph.nodes import (
     NodeType,
     TreeStats,
 )
+from revolt.topograph.objects import ObjectLayer
+from revolt.topograph.regions import RegionLayer
+from revolt.topograph.tree import ReasoningTree
+from revolt.topograph.values import NodeValues
 
-__all__ = ["LEVEL1_TYPES", "TYPE_CODE", "Node", "NodeType", "TopoGraph", "TreeStats"]
+__all__ = ["LEVEL1_TYPES", "TYPE_CODE", "LocalGraphFusion", "Node", "NodeType", "NodeValues", "ObjectLayer",
+           "ReasoningTree", "RegionLayer", "TopoGraph", "TreeStats"]

@@ -1,13 +1,15 @@
-"""Fusing the planner's local graphs into the topological graph: data association, ghosts, governing"""
+"""Fusing the planner's local graphs into the topological graph: data association of vertices,
+cliques and ghosts across windows, and the black ghosts' exploration tests"""
 from __future__ import annotations
 
 import logging
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from revolt.planners.graph_types import LocalGraph, ObservedObject
+from revolt.planners.graph_types import LocalGraph
 from revolt.topograph.nodes import (
     Node,
     NodeType,
@@ -18,32 +20,53 @@ from revolt.topograph.nodes import (
 )
 from revolt.types import Pose2D
 
+if TYPE_CHECKING:
+    from revolt.topograph.graph import TopoGraph
+
 log = logging.getLogger(__name__)
 
 
-class FusionMixin:
-    """Fusing the planner's local graphs into the topological graph: data association, ghosts, governing
-    (a part of :class:`revolt.topograph.TopoGraph`)."""
+class LocalGraphFusion:
+    """Fuses one planner :class:`~revolt.planners.graph_types.LocalGraph` after another into the
+    graph (:meth:`update`). Objects are the object layer's to associate, governing the region
+    layer's and arrivals the tree's; this class associates vertices, cliques and black ghosts
+    and decides when a ghost is explored.
+
+    State: the positions of explored (removed) black ghosts, so that a frontier reported again
+    there is not re-created. The radii are :class:`~revolt.topograph.TopoGraph`'s arguments.
+    """
+
+    HULL_SLACK_M = 0.05  # a re-observed hull reaching out less than this leaves the stored hull as is
+
+    def __init__(self, graph: TopoGraph, vertex_merge_radius_m: float, clique_merge_radius_m: float,
+                 ghost_merge_radius_m: float, ghost_reached_radius_m: float, ghost_probe_m: float,
+                 ghost_cover_radius_m: float, ghost_miss_updates: int, position_smoothing: int) -> None:
+        self._g = graph
+        self.vertex_merge_radius_m = float(vertex_merge_radius_m)
+        self.clique_merge_radius_m = float(clique_merge_radius_m)
+        self.ghost_merge_radius_m = float(ghost_merge_radius_m)
+        self.ghost_reached_radius_m = float(ghost_reached_radius_m)
+        self.ghost_probe_m = float(ghost_probe_m)
+        self.ghost_cover_radius_m = float(ghost_cover_radius_m)
+        self.ghost_miss_updates = int(ghost_miss_updates)
+        self.position_smoothing = int(position_smoothing)
+        self._explored: list[np.ndarray] = []
+
+    def explored(self, xy: np.ndarray) -> None:
+        """A black ghost at ``xy`` was explored."""
+        self._explored.append(np.asarray(xy, dtype=np.float64).copy())
 
     # ------------------------------------------------------------------ online update
     def update(self, local: LocalGraph, pose: Pose2D | Sequence[float] | np.ndarray, step: int | None = None) -> None:
-        """Fuse one planner local graph into the topological graph.
-
-        Args:
-            local: the planner's local graph (episode frame).
-            pose: the agent's pose (:class:`~revolt.types.Pose2D` or ``(x, y[, yaw])``), episode frame.
-            step: the episode step (default ``local.step``).
-        """
-        self._check_local(local)
+        """Fuse one planner local graph (the contract of :meth:`TopoGraph.update`)."""
+        g = self._g
+        self.check(local)
         xy, yaw = _pose_xy_yaw(pose)
-        self.step = int(local.step if step is None else step)
-        self.updates += 1
-        if self.root is None:
-            rid = self.add_vertex(xy, step=self.step)
-            self._nodes[rid].n = 1  # the agent is born there
-            self._at_vertex = rid
-        cur = self.nearest_vertex(xy)
-        self.current_vertex = cur
+        g.step = int(local.step if step is None else step)
+        g.updates += 1
+        if g.root is None:
+            g.tree.born_at(g.add_vertex(xy, step=g.step))
+        g.current_vertex = g.nearest_vertex(xy)
         vmap = self._associate_vertices(local)
         P = np.asarray(local.vertices, dtype=np.float64).reshape(-1, 2)
         done: set[tuple[int, int]] = set()
@@ -52,16 +75,18 @@ class FusionMixin:
             if u != v and (u, v) not in done:
                 done.add((u, v))
                 done.add((v, u))
-                self._connect(u, v, P[b] - P[a], self.step)
+                g._connect(u, v, P[b] - P[a], g.step)
         self._associate_cliques(local)
         seen_ghosts = self._associate_ghosts(local, vmap)
-        self._regovern()
+        g.region_layer.regovern()
         self._prune_ghosts(local, xy, yaw, seen_ghosts)
-        self._auto_arrival(xy)
-        self.current_vertex = self.nearest_vertex(xy)
-        self._version += 1  # positions moved: tree_stats carries them
+        g.tree.auto_arrival(xy)
+        g.current_vertex = g.nearest_vertex(xy)
+        g.touch()  # positions moved: tree_stats carries them
 
-    def _check_local(self, local: LocalGraph) -> None:
+    @staticmethod
+    def check(local: LocalGraph) -> None:
+        """A one-line error naming the field and value of a malformed local graph."""
         if not isinstance(local, LocalGraph):
             raise TypeError("TopoGraph.update: expected a revolt.planners.graph_types.LocalGraph, "
                             f"got {type(local).__name__}")
@@ -91,28 +116,12 @@ class FusionMixin:
             p = np.asarray(o.position, dtype=np.float64).reshape(-1)
             if p.size < 2 or not np.all(np.isfinite(p[:2])):
                 raise ValueError(f"LocalGraph.objects[{j}].position: expected (3,) metres, got {o.position!r}")
-        for k, g in enumerate(local.ghosts):
-            p = np.asarray(g.position, dtype=np.float64).reshape(-1)
+        for k, gh in enumerate(local.ghosts):
+            p = np.asarray(gh.position, dtype=np.float64).reshape(-1)
             if p.size != 2 or not np.all(np.isfinite(p)):
-                raise ValueError(f"LocalGraph.ghosts[{k}].position: expected (2,) finite metres, got {g.position!r}")
-            if g.vertex >= n:
-                raise ValueError(f"LocalGraph.ghosts[{k}].vertex: index {g.vertex} out of range [-1, {n})")
-
-    def _vertex_array(self) -> tuple[list[int], np.ndarray]:
-        key = self._vgeom_version
-        if self._vpos_cache is None or self._vpos_cache[0] != key:
-            ids = list(self._by_type[NodeType.VERTEX])
-            pos = np.array([self._nodes[i].position for i in ids]).reshape(-1, 2)
-            self._vpos_cache = (key, ids, pos)
-        return self._vpos_cache[1], self._vpos_cache[2]
-
-    def _clique_array(self) -> tuple[list[int], np.ndarray]:
-        key = self._cgeom_version
-        if self._cpos_cache is None or self._cpos_cache[0] != key:
-            ids = list(self._by_type[NodeType.CLIQUE])
-            pos = np.array([self._nodes[i].position for i in ids]).reshape(-1, 2)
-            self._cpos_cache = (key, ids, pos)
-        return self._cpos_cache[1], self._cpos_cache[2]
+                raise ValueError(f"LocalGraph.ghosts[{k}].position: expected (2,) finite metres, got {gh.position!r}")
+            if gh.vertex >= n:
+                raise ValueError(f"LocalGraph.ghosts[{k}].vertex: index {gh.vertex} out of range [-1, {n})")
 
     def _smooth(self, nd: Node, xy: np.ndarray) -> None:
         f = 1.0 / (min(nd.count, self.position_smoothing) + 1)
@@ -121,13 +130,15 @@ class FusionMixin:
         p[1] += (float(xy[1]) - p[1]) * f
         nd.count += 1
 
+    # ------------------------------------------------------------------ vertices
     def _associate_vertices(self, local: LocalGraph) -> list[int]:
+        g = self._g
         P = np.asarray(local.vertices, dtype=np.float64).reshape(-1, 2)
         n = len(P)
         clear = np.zeros(n)
         c_in = np.asarray(local.clearance, dtype=np.float64).reshape(-1)[:n]
         clear[: len(c_in)] = c_in
-        ids, G = self._vertex_array()
+        ids, G = g._vertex_array()
         vmap: list[int] = [-1] * n
         r2 = self.vertex_merge_radius_m ** 2
         moved = False
@@ -143,14 +154,13 @@ class FusionMixin:
                 mean = np.stack([np.bincount(inv, P[m, 0]), np.bincount(inv, P[m, 1])], 1) / cnt[:, None]
                 cmax = np.zeros(len(uniq))
                 np.maximum.at(cmax, inv, clear[m])
-                nodes, step, root = self._nodes, self.step, self.root
+                nodes, step, root = g._nodes, g.step, g.root
                 for u, xy, c in zip(uniq.tolist(), mean.tolist(), cmax.tolist()):
                     nd = nodes[ids[u]]
                     if nd.id != root:
                         self._smooth(nd, xy)
                         moved = True
-                        if self._drifted(nd):
-                            self._changed_vertices.add(nd.id)
+                        g.region_layer.moved(nd)
                     else:
                         nd.count += 1
                     if c > nd.clearance_m:
@@ -169,55 +179,50 @@ class FusionMixin:
                 k = int(np.argmin(d2n))
                 if d2n[k] <= r2:
                     vmap[i] = new_ids[k]
-                    self._nodes[new_ids[k]].clearance_m = max(self._nodes[new_ids[k]].clearance_m, c)
+                    g._nodes[new_ids[k]].clearance_m = max(g._nodes[new_ids[k]].clearance_m, c)
                     continue
-            vid = self.add_vertex(P[i], parent=self.current_vertex, step=self.step, clearance_m=c)
+            vid = g.add_vertex(P[i], parent=g.current_vertex, step=g.step, clearance_m=c)
             vmap[i] = vid
             new_pos.append(P[i])
             new_ids.append(vid)
         if moved:
-            self._vgeom_version += 1
+            g.vertices_moved()
         return vmap
 
-    _GOVERN_DRIFT_M = 0.1  # a node that moved this far since the last governance pass is re-checked
-    _HULL_SLACK_M = 0.05  # a re-observed hull reaching out less than this leaves the stored hull as is
-
-    def _drifted(self, nd: Node) -> bool:
-        g = nd.gov_xy
-        return g is None or (nd.position[0] - g[0]) ** 2 + (nd.position[1] - g[1]) ** 2 > self._GOVERN_DRIFT_M ** 2
-
+    # ------------------------------------------------------------------ cliques
     def _associate_cliques(self, local: LocalGraph) -> None:
+        g = self._g
         for c in local.cliques:
             cen = np.asarray(c.centroid, dtype=np.float64).reshape(2)
             hull = None if c.hull is None or len(c.hull) == 0 else np.asarray(c.hull, dtype=np.float64).reshape(-1, 2)
             qid = self._match_clique(cen, hull)
             if qid is None:
-                qid = self.add_clique(cen, hull=hull, step=self.step, n_points=int(c.n_points))
+                qid = g.add_clique(cen, hull=hull, step=g.step, n_points=int(c.n_points))
             else:
-                q = self._nodes[qid]
+                q = g._nodes[qid]
                 self._smooth(q, cen)
                 q.n_points = max(q.n_points, int(c.n_points))
-                q.last_step = self.step
+                q.last_step = g.step
                 # grow the hull only where the new one reaches out past noise level
                 if hull is not None and (q.hull is None
-                                         or not np.all(_inside_convex(q.hull, hull, self._HULL_SLACK_M))):
+                                         or not np.all(_inside_convex(q.hull, hull, self.HULL_SLACK_M))):
                     pts = hull if q.hull is None else np.vstack([q.hull, hull])
                     merged = _ccw_hull(pts)
                     if merged is not None:
                         q.hull = merged
-                if self._drifted(q):
-                    self._changed_cliques.add(qid)
-                self._cgeom_version += 1
+                g.region_layer.moved(q)
+                g.cliques_moved()
             for o in c.objects:
-                self._associate_object(o, qid)
+                g.object_layer.associate(o, qid, g.step)
         # objects of the window the planner attached to no clique
         attached = {id(o) for c in local.cliques for o in c.objects}
         for o in getattr(local, "objects", None) or ():
             if id(o) not in attached:
-                self._associate_object(o, None)
+                g.object_layer.associate(o, None, g.step)
 
     def _match_clique(self, cen: np.ndarray, hull: np.ndarray | None) -> int | None:
-        ids, C = self._clique_array()
+        g = self._g
+        ids, C = g._clique_array()
         if not ids:
             return None
         d = np.sqrt(np.sum((C - cen) ** 2, axis=1))
@@ -225,72 +230,22 @@ class FusionMixin:
         if d[k] <= self.clique_merge_radius_m:
             return ids[k]
         # centroid inside a stored hull, or a stored centroid inside the new hull
-        near = np.nonzero(d <= self.govern_max_m + self.clique_merge_radius_m)[0]
+        near = np.nonzero(d <= g.region_layer.govern_max_m + self.clique_merge_radius_m)[0]
         best, best_d = None, math.inf
         for k in near:
-            q = self._nodes[ids[k]]
+            q = g._nodes[ids[k]]
             if (_inside_convex(q.hull, cen[None])[0] or (hull is not None and _inside_convex(hull, C[k][None])[0])) \
                     and d[k] < best_d:
                 best, best_d = ids[k], d[k]
         return best
 
-    def _associate_object(self, o: ObservedObject, qid: int | None) -> None:
-        """Fuse an observed object into the stored object of its category nearby, else add
-        it to clique ``qid`` (``None``: the nearest clique within ``object_attach_radius_m``,
-        else a new clique at the object)."""
-        p = np.asarray(o.position, dtype=np.float64).reshape(-1)
-        cands = self._objects_by_cat.get(o.category, [])
-        best, best_d = None, self.object_merge_radius_m
-        for oid in cands:
-            dd = float(np.linalg.norm(self._nodes[oid].position - p[:2]))
-            if dd <= best_d:
-                best, best_d = oid, dd
-        if best is None:
-            if qid is None:
-                cids, C = self._clique_array()
-                if cids:
-                    d2 = (C[:, 0] - p[0]) ** 2 + (C[:, 1] - p[1]) ** 2
-                    k = int(np.argmin(d2))
-                    if d2[k] <= self.object_attach_radius_m ** 2:
-                        qid = cids[k]
-                if qid is None:
-                    qid = self.add_clique(p[:2], step=self.step)
-            self.add_object(o.category, p, qid, step=self.step, score=float(o.score),
-                            instance_id=int(o.instance_id), count=int(o.count))
-            return
-        nd = self._nodes[best]
-        k = min(nd.count, self.position_smoothing)
-        w = max(int(o.count), 1)
-        nd.position = nd.position + (p[:2] - nd.position) * w / (k + w)
-        if p.size > 2:
-            nd.height_m = nd.height_m + (float(p[2]) - nd.height_m) * w / (k + w)
-        nd.count += w
-        nd.score = max(nd.score, float(o.score))
-        nd.last_step = self.step
-        if nd.instance_id < 0:
-            nd.instance_id = int(o.instance_id)
-
-    def _objects_changed(self, clique_id: int) -> None:
-        """A clique's object set changed: its ω and its governors' ω (and regions) are stale."""
-        self._dirty.add(clique_id)
-        for v in self._nodes[clique_id].governors:
-            self._dirty.add(v)
-            self._mark_seq_dirty(v)
-        self._version += 1
-
-    def _mark_seq_dirty(self, vertex_id: int) -> None:
-        stack = [vertex_id]
-        while stack:
-            v = stack.pop()
-            if v in self._seq_dirty and v != vertex_id:
-                continue
-            self._seq_dirty.add(v)
-            stack.extend(c for c in self._nodes[v].children if self._nodes[c].type is NodeType.VERTEX)
-
+    # ------------------------------------------------------------------ black ghosts
     def _associate_ghosts(self, local: LocalGraph, vmap: list[int]) -> set[int]:
+        g = self._g
+        nodes = g._nodes
         seen: set[int] = set()
-        ghosts = list(self._by_type[NodeType.BLACK_GHOST])
-        G = np.array([self._nodes[g].position for g in ghosts]).reshape(-1, 2)
+        ghosts = g.ids(NodeType.BLACK_GHOST)
+        G = np.array([nodes[i].position for i in ghosts]).reshape(-1, 2)
         for lg in local.ghosts:
             p = np.asarray(lg.position, dtype=np.float64).reshape(2)
             d = np.asarray(lg.direction, dtype=np.float64).reshape(2)
@@ -299,19 +254,19 @@ class FusionMixin:
             if len(G):
                 dd = np.sqrt(np.sum((G - p) ** 2, axis=1))
                 k = int(np.argmin(dd))
-                if dd[k] <= self.ghost_merge_radius_m and ghosts[k] in self._nodes:
-                    g = self._nodes[ghosts[k]]
-                    g.position = p.copy()  # the frontier is where the observed area ends now
-                    g.direction = d
-                    g.last_step = self.step
-                    g.count += 1
-                    g.misses = 0
-                    seen.add(g.id)
+                if dd[k] <= self.ghost_merge_radius_m and ghosts[k] in nodes:
+                    gh = nodes[ghosts[k]]
+                    gh.position = p.copy()  # the frontier is where the observed area ends now
+                    gh.direction = d
+                    gh.last_step = g.step
+                    gh.count += 1
+                    gh.misses = 0
+                    seen.add(gh.id)
                     continue
             if self._explored_at(p) or self._covered(p, d)[0]:
                 continue
-            v = vmap[lg.vertex] if 0 <= lg.vertex < len(vmap) else self.nearest_vertex(p)
-            gid = self.add_ghost(p, vertex=v, direction=d, step=self.step)
+            v = vmap[lg.vertex] if 0 <= lg.vertex < len(vmap) else g.nearest_vertex(p)
+            gid = g.add_ghost(p, vertex=v, direction=d, step=g.step)
             seen.add(gid)
             ghosts.append(gid)
             G = np.vstack([G, p[None]])
@@ -328,7 +283,7 @@ class FusionMixin:
         """Which ghosts ``p (G, 2)`` with directions ``d (G, 2)`` have a stored vertex near
         their probe point (the area beyond them is observed)."""
         p, d = np.atleast_2d(p), np.atleast_2d(d)
-        ids, V = self._vertex_array()
+        ids, V = self._g._vertex_array()
         if not ids or not len(p):
             return np.zeros(len(p), dtype=bool)
         probe = p + d * self.ghost_probe_m
@@ -336,13 +291,14 @@ class FusionMixin:
         return (d2 <= self.ghost_cover_radius_m ** 2) & np.any(d != 0, axis=1)
 
     def _prune_ghosts(self, local: LocalGraph, agent_xy: np.ndarray, yaw: float | None, seen: set[int]) -> None:
-        ghosts = list(self._by_type[NodeType.BLACK_GHOST])
+        g = self._g
+        nodes = g._nodes
+        ghosts = g.ids(NodeType.BLACK_GHOST)
         if not ghosts:
             return
         L = np.asarray(local.vertices, dtype=np.float64).reshape(-1, 2)
-        P = np.array([self._nodes[g].position for g in ghosts])
-        Dir = np.array([self._nodes[g].direction if self._nodes[g].direction is not None else np.zeros(2)
-                        for g in ghosts])
+        P = np.array([nodes[i].position for i in ghosts])
+        Dir = np.array([nodes[i].direction if nodes[i].direction is not None else np.zeros(2) for i in ghosts])
         near = np.sum((P - agent_xy) ** 2, axis=1) <= self.ghost_reached_radius_m ** 2
         if yaw is not None:  # reached only when facing into the unknown (then it is seen)
             heading = np.array([math.cos(yaw), math.sin(yaw)])
@@ -353,82 +309,13 @@ class FusionMixin:
             in_window = np.min(np.sum((P[:, None, :] - L[None, :, :]) ** 2, axis=2), axis=1) \
                 <= self.ghost_cover_radius_m ** 2
         for k, gid in enumerate(ghosts):
-            g = self._nodes[gid]
+            gh = nodes[gid]
             if near[k]:
-                g.n += 1
-                self.remove(gid)
+                gh.n += 1
+                g.remove(gid)
             elif covered[k]:
-                self.remove(gid)
+                g.remove(gid)
             elif gid not in seen and in_window[k]:
-                g.misses += 1
-                if g.misses >= self.ghost_miss_updates:
-                    self.remove(gid)
-
-    def _auto_arrival(self, xy: np.ndarray) -> None:
-        v = self.nearest_vertex(xy)
-        if v is None or float(np.linalg.norm(self._nodes[v].position - xy)) > self.arrival_radius_m:
-            self._at_vertex = None
-            return
-        if v != self._at_vertex:
-            self._nodes[v].n += 1
-            self._at_vertex = v
-            self._version += 1
-
-    def _regovern(self) -> None:
-        """Re-assign the governed cliques of vertices and the parents of cliques near changes.
-
-        Only vertices and cliques that are new or moved more than ``_GOVERN_DRIFT_M`` since
-        their last pass (and the vertices near such cliques) are re-checked.
-        """
-        if not self._changed_vertices and not self._changed_cliques:
-            return
-        vids, V = self._vertex_array()
-        cids, C = self._clique_array()
-        changed_v = [v for v in self._changed_vertices if v in self._nodes]
-        changed_c = [c for c in self._changed_cliques if c in self._nodes]
-        if not vids or not cids:
-            return  # keep the change marks until there is something to govern
-        self._changed_vertices.clear()
-        self._changed_cliques.clear()
-        for i in changed_v + changed_c:
-            self._nodes[i].gov_xy = self._nodes[i].position.copy()
-        vidx = self._vrow
-        cidx = {c: j for j, c in enumerate(cids)}
-        redo = np.zeros(len(vids), dtype=bool)
-        redo[[vidx[v] for v in changed_v]] = True
-        if changed_c:
-            cols = [cidx[c] for c in changed_c]
-            Dc = np.sqrt(np.sum((V[:, None, :] - C[None, cols, :]) ** 2, axis=2))
-            redo |= np.any(Dc <= self.govern_max_m, axis=1)
-            for c in changed_c:
-                for v in self._nodes[c].governors:
-                    redo[vidx[v]] = True
-        rows = np.nonzero(redo)[0]
-        k = self.governed_cliques
-        if len(rows):
-            D = np.sqrt(np.sum((V[rows, None, :] - C[None, :, :]) ** 2, axis=2))  # (R, C)
-            order = np.argsort(D, axis=1, kind="stable")[:, :k]
-            ok = np.take_along_axis(D, order, axis=1) <= self.govern_max_m
-            for r, i in enumerate(rows.tolist()):
-                new = tuple(sorted(cids[j] for j, o in zip(order[r].tolist(), ok[r].tolist()) if o))
-                nd = self._nodes[vids[i]]
-                if new != nd.governed:
-                    for q in set(nd.governed) - set(new):
-                        self._nodes[q].governors.discard(nd.id)
-                    for q in set(new) - set(nd.governed):
-                        self._nodes[q].governors.add(nd.id)
-                    nd.governed = new
-                    self._dirty.add(nd.id)
-                    self._mark_seq_dirty(nd.id)
-                    self._version += 1
-        # clique parents: nearest vertex, for changed cliques and cliques near changed vertices
-        redo_c = np.zeros(len(cids), dtype=bool)
-        redo_c[[cidx[c] for c in changed_c]] = True
-        if changed_v:
-            Dv = np.sqrt(np.sum((V[[vidx[v] for v in changed_v], None, :] - C[None, :, :]) ** 2, axis=2))
-            redo_c |= np.any(Dv <= self.govern_max_m, axis=0)
-        cols = np.nonzero(redo_c)[0]
-        if len(cols):
-            near = np.argmin(np.sum((C[cols, None, :] - V[None, :, :]) ** 2, axis=2), axis=1)
-            for j, vi in zip(cols.tolist(), near.tolist()):
-                self._reparent(cids[j], vids[vi])
+                gh.misses += 1
+                if gh.misses >= self.ghost_miss_updates:
+                    g.remove(gid)

@@ -1,5 +1,7 @@
-"""The topological graph itself: its nodes, tree structure, building and arrivals; fusion,
-values and tree statistics come from the mixins of this package."""
+"""The topological graph itself: the node store, its tree structure and building; the layers
+that read and keep state on it are collaborators (:mod:`~revolt.topograph.objects`,
+:mod:`~revolt.topograph.regions`, :mod:`~revolt.topograph.tree`, :mod:`~revolt.topograph.values`,
+:mod:`~revolt.topograph.fusion`)."""
 from __future__ import annotations
 
 import logging
@@ -10,19 +12,23 @@ from typing import Any
 import numpy as np
 
 from revolt.planners.graph_types import Clique, ObservedObject
-from revolt.topograph.fusion import FusionMixin
+from revolt.planners.graph_types import LocalGraph
+from revolt.topograph.fusion import LocalGraphFusion
 from revolt.topograph.nodes import (
     Node,
     NodeType,
     TreeStats,
 )
-from revolt.topograph.tree import TreeMixin
-from revolt.topograph.values import ValuesMixin
+from revolt.topograph.objects import ObjectLayer
+from revolt.topograph.regions import RegionLayer
+from revolt.topograph.tree import ReasoningTree
+from revolt.topograph.values import NodeValues
+from revolt.types import Pose2D
 
 log = logging.getLogger(__name__)
 
 
-class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
+class TopoGraph:
     """The episode's multi-layer topological graph and its tree (paper §III-D).
 
     Typical use by an agent::
@@ -63,6 +69,19 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
 
     A black ghost's ω (module docstring): the value :meth:`set_ghost_values` gave it (an agent's
     frontier value), else the value of the region it opens from, else the rollout.
+
+    The graph is the node store and its tree; each layer is an object with its own state, and the
+    graph's methods of the same names delegate to them:
+
+    * :attr:`object_layer` (:class:`~revolt.topograph.objects.ObjectLayer`): objects by category,
+      their association across windows;
+    * :attr:`region_layer` (:class:`~revolt.topograph.regions.RegionLayer`): governing, the region
+      sequences;
+    * :attr:`tree` (:class:`~revolt.topograph.tree.ReasoningTree`): arrivals, tree statistics,
+      path distances;
+    * :attr:`values` (:class:`~revolt.topograph.values.NodeValues`): ω from the prior, and the one
+      place an agent's frontier value (``value=``) enters (:meth:`NodeValues.value_frontiers`);
+    * :attr:`fusion` (:class:`~revolt.topograph.fusion.LocalGraphFusion`): :meth:`update`.
     """
 
     def __init__(
@@ -95,31 +114,13 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
                          ("position_smoothing", position_smoothing)]:
             if not (isinstance(iv, int) and iv >= 1):
                 raise ValueError(f"TopoGraph: {name} must be an integer >= 1; got {iv!r}")
-        self.vertex_merge_radius_m = float(vertex_merge_radius_m)
-        self.clique_merge_radius_m = float(clique_merge_radius_m)
-        self.object_merge_radius_m = float(object_merge_radius_m)
-        self.object_attach_radius_m = float(object_attach_radius_m)
-        self.ghost_merge_radius_m = float(ghost_merge_radius_m)
-        self.governed_cliques = int(governed_cliques)
-        self.govern_max_m = float(govern_max_m)
-        self.arrival_radius_m = float(arrival_radius_m)
-        self.ghost_reached_radius_m = float(ghost_reached_radius_m)
-        self.ghost_probe_m = float(ghost_probe_m)
-        self.ghost_cover_radius_m = float(ghost_cover_radius_m)
-        self.ghost_miss_updates = int(ghost_miss_updates)
-        self.position_smoothing = int(position_smoothing)
-
         self._nodes: dict[int, Node] = {}
         self._by_type: dict[NodeType, dict[int, None]] = {t: {} for t in NodeType}  # ordered sets
-        self._objects_by_cat: dict[str, list[int]] = {}
         self._grey: dict[tuple[int, int], int] = {}
         self._next_id = 0
         self.root: int | None = None
         #: The vertex nearest to the agent at the last update (where it is "at").
         self.current_vertex: int | None = None
-        self._at_vertex: int | None = None  # vertex whose arrival radius the agent is inside
-        self._last_arrival_clique: int | None = None
-        self._explored: list[np.ndarray] = []  # positions of removed black ghosts
         self.step = 0
         self.updates = 0
         # change tracking
@@ -133,25 +134,53 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
         self._edge_len: list[float] = []
         self._edge_of: dict[int, int] = {}  # grey ghost id -> edge index
         self._vrow: dict[int, int] = {}  # vertex id -> dense row (vertices are never removed)
-        self._changed_vertices: set[int] = set()
-        self._changed_cliques: set[int] = set()
-        # value cache
-        self._prior: Any = None
-        self._target: str | None = None
-        self._vocab: frozenset[str] = frozenset()
-        self._omega: dict[int, float | None] = {}
-        self._dirty: set[int] = set()
-        self._seq: dict[int, tuple[frozenset[int], ...]] = {}
-        self._seq_dirty: set[int] = set()
-        self._memo_object: dict[str, float] = {}
-        self._memo_objects: dict[tuple[str, ...], float] = {}
-        self._memo_rollout: dict[tuple[tuple[str, ...], ...], float] = {}
-        self._warned: set[str] = set()
-        self._stats_cache: tuple[tuple[int, float | None], TreeStats] | None = None
-        #: Prior calls made so far (object, objects, rollout), for tests and benchmarks.
-        self.prior_calls = 0
-        #: Ids whose ω the last :meth:`refresh_values` recomputed.
-        self.last_recomputed: list[int] = []
+        self.position_smoothing = int(position_smoothing)
+        # the layers, each with its own state
+        self.values = NodeValues(self)
+        self.object_layer = ObjectLayer(self, object_merge_radius_m, object_attach_radius_m, position_smoothing)
+        self.region_layer = RegionLayer(self, governed_cliques, govern_max_m)
+        self.tree = ReasoningTree(self, arrival_radius_m)
+        self.fusion = LocalGraphFusion(
+            self, vertex_merge_radius_m, clique_merge_radius_m, ghost_merge_radius_m, ghost_reached_radius_m,
+            ghost_probe_m, ghost_cover_radius_m, ghost_miss_updates, position_smoothing)
+
+    # ------------------------------------------------------------------ change tracking
+    @property
+    def version(self) -> int:
+        """Bumps on any change of structure, values or arrivals (what caches are keyed on)."""
+        return self._version
+
+    def touch(self) -> None:
+        """Something the reasoner reads changed (the layers call this)."""
+        self._version += 1
+
+    def vertices_moved(self) -> None:
+        self._vgeom_version += 1
+
+    def cliques_moved(self) -> None:
+        self._cgeom_version += 1
+
+    def _vertex_array(self) -> tuple[list[int], np.ndarray]:
+        key = self._vgeom_version
+        if self._vpos_cache is None or self._vpos_cache[0] != key:
+            ids = list(self._by_type[NodeType.VERTEX])
+            pos = np.array([self._nodes[i].position for i in ids]).reshape(-1, 2)
+            self._vpos_cache = (key, ids, pos)
+        return self._vpos_cache[1], self._vpos_cache[2]
+
+    def _clique_array(self) -> tuple[list[int], np.ndarray]:
+        key = self._cgeom_version
+        if self._cpos_cache is None or self._cpos_cache[0] != key:
+            ids = list(self._by_type[NodeType.CLIQUE])
+            pos = np.array([self._nodes[i].position for i in ids]).reshape(-1, 2)
+            self._cpos_cache = (key, ids, pos)
+        return self._cpos_cache[1], self._cpos_cache[2]
+
+    def edge_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The grey-ghost edges as dense vertex rows ``u``, ``v`` and lengths (metres)."""
+        n = len(self._edge_u)
+        return (np.fromiter(self._edge_u, dtype=np.int64, count=n), np.fromiter(self._edge_v, dtype=np.int64, count=n),
+                np.fromiter(self._edge_len, dtype=np.float64, count=n))
 
     # ------------------------------------------------------------------ access
     def node(self, node_id: int) -> Node:
@@ -184,9 +213,7 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
 
     def objects(self, category: str | None = None) -> list[int]:
         """Object node ids, of one category if given (e.g. the target, seen earlier)."""
-        if category is None:
-            return self.ids(NodeType.OBJECT)
-        return list(self._objects_by_cat.get(category, ()))
+        return self.object_layer.ids(category)
 
     def grey_ghost(self, u: int, v: int) -> Node | None:
         """The grey ghost between vertices ``u`` and ``v``, if they are connected."""
@@ -281,7 +308,7 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
         if parent >= 0:
             self._nodes[parent].children.append(nid)
         if node_type is not NodeType.GREY_GHOST:
-            self._dirty.add(nid)
+            self.values.invalidate([nid])
         self._version += 1
         return nd
 
@@ -298,8 +325,7 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
             if p is None or p not in self._nodes or self._nodes[p].type is not NodeType.VERTEX:
                 raise ValueError(f"TopoGraph.add_vertex: parent {parent!r} is not a vertex of the graph")
             nd = self._new_node(NodeType.VERTEX, np.asarray(xy), p, step, clearance_m=float(clearance_m))
-        self._seq_dirty.add(nd.id)
-        self._changed_vertices.add(nd.id)
+        self.region_layer.vertex_added(nd.id)
         self._vrow[nd.id] = len(self._vrow)
         nd.gov_xy = nd.position.copy()
         self._vgeom_version += 1
@@ -315,7 +341,7 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
             raise ValueError("TopoGraph.add_clique: the graph has no vertex yet (add the root vertex first)")
         h = None if hull is None else np.asarray(hull, dtype=np.float64).reshape(-1, 2).copy()
         nd = self._new_node(NodeType.CLIQUE, c, p, step, hull=h, n_points=int(n_points))
-        self._changed_cliques.add(nd.id)
+        self.region_layer.clique_added(nd.id)
         nd.gov_xy = nd.position.copy()
         self._cgeom_version += 1
         return nd.id
@@ -331,8 +357,8 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
         nd = self._new_node(NodeType.OBJECT, p[:2], q.id, step, category=str(category), score=float(score),
                             height_m=float(p[2]) if p.size > 2 else 0.0, instance_id=int(instance_id),
                             count=int(count))
-        self._objects_by_cat.setdefault(nd.category, []).append(nd.id)
-        self._objects_changed(q.id)
+        self.object_layer.added(nd)
+        self.region_layer.objects_changed(q.id)
         return nd.id
 
     def add_ghost(self, xy: Sequence[float] | np.ndarray, vertex: int | None = None,
@@ -405,11 +431,10 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
         par.children.remove(nd.id)
         par.absorbed += nd.n + nd.absorbed
         if explored:
-            self._explored.append(nd.position.copy())
+            self.fusion.explored(nd.position)
         del self._nodes[nd.id]
         del self._by_type[nd.type][nd.id]
-        self._omega.pop(nd.id, None)
-        self._dirty.discard(nd.id)
+        self.values.forget(nd.id)
         self._version += 1
 
     def _reparent(self, node_id: int, new_parent: int) -> None:
@@ -422,55 +447,73 @@ class TopoGraph(FusionMixin, ValuesMixin, TreeMixin):
         self._nodes[new_parent].children.append(node_id)
         self._version += 1
 
-    # ------------------------------------------------------------------ arrivals
-    def mark_arrival(self, node_id: int) -> None:
-        """Count one arrival at a node (the agent reached it as a sub-goal).
+    # ------------------------------------------------------------------ the layers' entry points
+    def update(self, local: LocalGraph, pose: Pose2D | Sequence[float] | np.ndarray, step: int | None = None) -> None:
+        """Fuse one planner local graph into the topological graph (:attr:`fusion`).
 
-        * a vertex the agent is already at (counted on entering its arrival radius by
-          :meth:`update`, or by the previous explicit arrival) is not counted twice;
-        * an object also counts one arrival at its clique, unless the previous explicit
-          arrival was in the same clique (one visit viewing several objects of a clique is
-          one clique arrival);
-        * a black ghost is explored: counted, then removed (its count stays in ``N`` of its parent).
+        Args:
+            local: the planner's local graph (episode frame).
+            pose: the agent's pose (:class:`~revolt.types.Pose2D` or ``(x, y[, yaw])``), episode frame.
+            step: the episode step (default ``local.step``).
         """
-        nd = self.node(node_id)
-        if nd.type is NodeType.GREY_GHOST:
-            raise ValueError(f"TopoGraph.mark_arrival: node {node_id} is a grey ghost, never a sub-goal")
-        self._version += 1
-        if nd.type is NodeType.VERTEX:
-            if self._at_vertex != nd.id:
-                nd.n += 1
-                self._at_vertex = nd.id
-            self._last_arrival_clique = None
-        elif nd.type is NodeType.CLIQUE:
-            nd.n += 1
-            self._at_vertex = None
-            self._last_arrival_clique = nd.id
-        elif nd.type is NodeType.OBJECT:
-            nd.n += 1
-            self._at_vertex = None
-            if self._last_arrival_clique != nd.parent:
-                self._nodes[nd.parent].n += 1
-            self._last_arrival_clique = nd.parent
-        else:  # black ghost
-            nd.n += 1
-            self._at_vertex = None
-            self._last_arrival_clique = None
-            self.remove(nd.id)
+        self.fusion.update(local, pose, step)
+
+    def mark_arrival(self, node_id: int) -> None:
+        """Count one arrival at a node (:meth:`ReasoningTree.mark_arrival <revolt.topograph.tree.ReasoningTree.mark_arrival>`)."""
+        self.tree.mark_arrival(node_id)
 
     def mark_failure(self, node_id: int) -> None:
         """The agent could not reach this node (reasoners skip nodes that failed often)."""
-        nd = self.node(node_id)
-        nd.failures += 1
-        self._version += 1
+        self.tree.mark_failure(node_id)
 
     def clear_arrivals(self) -> None:
         """Zero every arrival and failure count (e.g. a new episode in continuous mode)."""
-        for nd in self._nodes.values():
-            nd.n = nd.absorbed = nd.failures = 0
-        self._at_vertex = None
-        self._last_arrival_clique = None
-        self._version += 1
+        self.tree.clear_arrivals()
+
+    def tree_stats(self, empty_value: float | None = None) -> TreeStats:
+        """Subtree sums of ω, evidence counts and arrival totals ``N_i`` (:meth:`ReasoningTree.stats`)."""
+        return self.tree.stats(empty_value)
+
+    def path_distances(self, position_xy: Sequence[float] | np.ndarray, ids: Sequence[int],
+                       mode: str = "euclidean") -> np.ndarray:
+        """Distances (metres) from ``position_xy`` to nodes ``ids`` (:meth:`ReasoningTree.path_distances`)."""
+        return self.tree.path_distances(position_xy, ids, mode)
+
+    def refresh_values(self, prior: Any, target: str) -> None:
+        """Recompute the ω of nodes whose objects (or region sequence) changed (:attr:`values`)."""
+        self.values.refresh(prior, target)
+
+    def omega(self, node_id: int) -> float | None:
+        """The cached ω of a node (``None``: no evidence); call :meth:`refresh_values` first."""
+        return self.values.omega(node_id)
+
+    @property
+    def valued(self) -> bool:
+        """Whether :meth:`refresh_values` was called (a prior and target are set)."""
+        return self.values.valued
+
+    @property
+    def ghost_values(self) -> dict[int, float]:
+        """The per-ghost values set by :meth:`set_ghost_values` (an agent's frontier value)."""
+        return self.values.ghost_values
+
+    def set_ghost_values(self, values: dict[int, float]) -> None:
+        """Give black ghosts their own ω (:meth:`NodeValues.set_ghost_values`)."""
+        self.values.set_ghost_values(values)
+
+    def region_sequence(self, node_id: int) -> list[tuple[str, ...]]:
+        """The regions on the tree path from the root to a node's vertex, as category tuples."""
+        return self.values.region_sequence(node_id)
+
+    @property
+    def prior_calls(self) -> int:
+        """Prior calls made so far (object, objects, rollout), for tests and benchmarks."""
+        return self.values.prior_calls
+
+    @property
+    def last_recomputed(self) -> list[int]:
+        """Ids whose ω the last :meth:`refresh_values` recomputed."""
+        return self.values.last_recomputed
 
     # ------------------------------------------------------------------ debug
     def debug_state(self) -> dict[str, Any]:

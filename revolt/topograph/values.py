@@ -1,75 +1,130 @@
-"""Node values ω from the prior, cached per node, and the region sequences behind black ghosts"""
+"""The values layer: node values ω from the prior, cached per node, and each black ghost's value
+from the agent's frontier value (``value=``) — the one place a value model plugs into the graph."""
 from __future__ import annotations
 
 import logging
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from revolt.topograph.nodes import (
-    Node,
-    NodeType,
-)
+import numpy as np
+
+from revolt.topograph.nodes import Node, NodeType
+
+if TYPE_CHECKING:
+    from revolt.topograph.graph import TopoGraph
 
 log = logging.getLogger(__name__)
 
 
-class ValuesMixin:
-    """Node values ω from the prior, cached per node, and the region sequences behind black ghosts
-    (a part of :class:`revolt.topograph.TopoGraph`)."""
+def position_key(xy: Any) -> tuple[int, int]:
+    """A point rounded to the millimetre: how a black ghost is matched to the frontier it stands at."""
+    return int(round(float(xy[0]) * 1000)), int(round(float(xy[1]) * 1000))
 
-    # ------------------------------------------------------------------ values ω
-    def refresh_values(self, prior: Any, target: str) -> None:
+
+class NodeValues:
+    """ω of every node (the module docstring of :mod:`revolt.topograph`), with its own cache.
+
+    State: the prior and target the values were computed for, the cached ω per node, the nodes
+    whose ω is stale, memos of prior calls, and the per-ghost values an agent's frontier value set
+    (:meth:`set_ghost_values`, :meth:`value_frontiers`). The graph tells it which nodes changed
+    (:meth:`invalidate`, :meth:`forget`); the region layer gives the region sequences.
+    """
+
+    def __init__(self, graph: TopoGraph) -> None:
+        self._g = graph
+        self.prior: Any = None
+        self.target: str | None = None
+        self._vocab: frozenset[str] = frozenset()
+        self._omega: dict[int, float | None] = {}
+        self._dirty: set[int] = set()
+        self._ghost_pf: dict[int, float] = {}
+        self._memo_object: dict[str, float] = {}
+        self._memo_objects: dict[tuple[str, ...], float] = {}
+        self._memo_rollout: dict[tuple[tuple[str, ...], ...], float] = {}
+        self._warned: set[str] = set()
+        #: Prior calls made so far (object, objects, rollout), for tests and benchmarks.
+        self.prior_calls = 0
+        #: Ids whose ω the last :meth:`refresh` recomputed.
+        self.last_recomputed: list[int] = []
+
+    # ------------------------------------------------------------------ change notices
+    def invalidate(self, ids: Iterable[int]) -> None:
+        """These nodes' ω are stale (recomputed at the next :meth:`refresh`)."""
+        self._dirty.update(ids)
+
+    def forget(self, node_id: int) -> None:
+        """A node left the graph."""
+        self._omega.pop(node_id, None)
+        self._dirty.discard(node_id)
+
+    # ------------------------------------------------------------------ ω
+    @property
+    def valued(self) -> bool:
+        """Whether :meth:`refresh` was called (a prior and target are set)."""
+        return self.prior is not None
+
+    def refresh(self, prior: Any, target: str) -> None:
         """Recompute the ω of nodes whose objects (or region sequence) changed.
 
         A new prior object or target invalidates every cached value.
         """
-        self._regovern()  # graphs built with add_* between updates
-        if prior is not self._prior or str(target) != self._target:
+        g = self._g
+        g.region_layer.regovern()  # graphs built with add_* between updates
+        if prior is not self.prior or str(target) != self.target:
             prior.check_target(target)
-            self._prior, self._target = prior, str(target)
+            self.prior, self.target = prior, str(target)
             self._vocab = frozenset(prior.categories)
             self._memo_object.clear()
             self._memo_objects.clear()
             self._memo_rollout.clear()
-            self._dirty.update(i for i, nd in self._nodes.items() if nd.type is not NodeType.GREY_GHOST)
-            self._seq_dirty.update(self._by_type[NodeType.VERTEX])
-        if self._seq_dirty:
-            self._refresh_sequences()
+            self._dirty.update(i for i, nd in g._nodes.items() if nd.type is not NodeType.GREY_GHOST)
+            g.region_layer.invalidate_all()
+        g.region_layer.refresh_sequences()  # ghosts whose region sequence changed become stale
         self.last_recomputed = []
         if not self._dirty:
             return
         for nid in sorted(self._dirty):
-            nd = self._nodes.get(nid)
+            nd = g._nodes.get(nid)
             if nd is None or nd.type is NodeType.GREY_GHOST:
                 continue
             self.last_recomputed.append(nid)
-            w = self._compute_omega(nd)
+            w = self._compute(nd)
             if self._omega.get(nid, "unset") != w:
                 self._omega[nid] = w
-                self._version += 1
+                g.touch()
         self._dirty.clear()
 
-    # ------------------------------------------------------------------ per-frontier ω of black ghosts
+    def omega(self, node_id: int) -> float | None:
+        """The cached ω of a node (``None``: no evidence); :meth:`refresh` first."""
+        nid = int(node_id)
+        if nid in self._dirty or nid not in self._omega:
+            if self.prior is None:
+                raise RuntimeError("TopoGraph.omega: call refresh_values(prior, target) first")
+            self.refresh(self.prior, self.target)
+        return self._omega.get(nid)
+
+    def cached(self) -> dict[int, float | None]:
+        """The cached ω by node id (what the tree statistics sum; stale entries included)."""
+        return self._omega
+
+    # ------------------------------------------------------------------ the agent's frontier value
     @property
     def ghost_values(self) -> dict[int, float]:
         """The per-ghost values set by :meth:`set_ghost_values` (an agent's frontier value)."""
-        d = self.__dict__.get("_ghost_pf")
-        if d is None:
-            d = self.__dict__["_ghost_pf"] = {}
-        return d
+        return self._ghost_pf
 
     def set_ghost_values(self, values: dict[int, float]) -> None:
-        """Give black ghosts their own ω (the caller's per-frontier value :math:`P_f`, e.g. an
-        agent's ``value``: :class:`revolt.values.prior.PriorFrontierValue`).
+        """Give black ghosts their own ω (the caller's per-frontier value :math:`P_f`).
 
         ``values`` maps ghost ids to values in ``[0, 1]`` and replaces the previous mapping
         (ghosts left out fall back to the region value, then the rollout); a ghost whose value
-        changed is re-valued at the next :meth:`refresh_values`.
+        changed is re-valued at the next :meth:`refresh`.
         """
-        old = self.ghost_values
+        nodes = self._g._nodes
+        old = self._ghost_pf
         new: dict[int, float] = {}
         for gid, v in values.items():
-            nd = self._nodes.get(int(gid))
+            nd = nodes.get(int(gid))
             if nd is None or nd.type is not NodeType.BLACK_GHOST:
                 raise ValueError(f"TopoGraph.set_ghost_values: node {gid} is not a black ghost of the graph")
             v = float(v)
@@ -77,25 +132,37 @@ class ValuesMixin:
                 raise ValueError(f"TopoGraph.set_ghost_values: the value of ghost {gid} must be in [0, 1]; got {v!r}")
             new[int(gid)] = v
         for gid in set(old) | set(new):
-            if old.get(gid) != new.get(gid) and gid in self._nodes:
+            if old.get(gid) != new.get(gid) and gid in nodes:
                 self._dirty.add(gid)
-        self.__dict__["_ghost_pf"] = new
+        self._ghost_pf = new
 
-    @property
-    def valued(self) -> bool:
-        """Whether :meth:`refresh_values` was called (a prior and target are set)."""
-        return self._prior is not None
+    def value_frontiers(self, value: Any, points: np.ndarray, directions: np.ndarray) -> dict[int, float]:
+        """Each black ghost standing at one of the frontier ``points`` ``(F, 2)`` (to the millimetre)
+        takes that frontier's :math:`P_f` from ``value`` (a :mod:`revolt.values` frontier value:
+        ``value.value(points, directions)``); the other ghosts fall back to their region value. This is
+        where an agent's ``value=`` enters the graph. Returns the values set."""
+        gids = self._g.ids(NodeType.BLACK_GHOST)
+        values: dict[int, float] = {}
+        xy = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if gids and len(xy):
+            dirs = np.asarray(directions, dtype=np.float64).reshape(-1, 2)
+            p = np.asarray(value.value(xy, dirs), dtype=np.float64).reshape(-1)
+            if p.shape != (len(xy),):
+                raise ValueError(f"{type(value).__name__}.value: expected {len(xy)} values (one per frontier), "
+                                 f"got shape {p.shape}")
+            p = np.clip(np.where(np.isfinite(p), p, 0.0), 0.0, 1.0)
+            by_key = {position_key(q): float(v) for q, v in zip(xy, p)}
+            nodes = self._g._nodes
+            for gid in gids:
+                v = by_key.get(position_key(nodes[gid].position))
+                if v is not None:
+                    values[gid] = v
+        self.set_ghost_values(values)
+        return values
 
-    def omega(self, node_id: int) -> float | None:
-        """The cached ω of a node (``None``: no evidence); call :meth:`refresh_values` first."""
-        nid = int(node_id)
-        if nid in self._dirty or nid not in self._omega:
-            if self._prior is None:
-                raise RuntimeError("TopoGraph.omega: call refresh_values(prior, target) first")
-            self.refresh_values(self._prior, self._target)
-        return self._omega.get(nid)
-
-    def _known(self, categories: Iterable[str]) -> tuple[str, ...]:
+    # ------------------------------------------------------------------ computing ω
+    def known(self, categories: Iterable[str]) -> tuple[str, ...]:
+        """The prior-vocabulary categories among ``categories``, sorted (others warned once)."""
         out = []
         for c in categories:
             if c in self._vocab:
@@ -105,39 +172,42 @@ class ValuesMixin:
                 log.warning("object category %r is not in the prior's vocabulary; it carries no value", c)
         return tuple(sorted(out))
 
+    def region_sequence(self, node_id: int) -> list[tuple[str, ...]]:
+        """The regions met on the tree path from the root to a node's vertex, as category
+        tuples (prior-vocabulary categories, sorted); what a ghost's rollout is conditioned on."""
+        nodes = self._g._nodes
+        return [self.known(nodes[o].category for o in region if o in nodes)
+                for region in self._g.region_layer.sequence(node_id)]
+
     def _set_value(self, cats: tuple[str, ...]) -> float | None:
         if not cats:
             return None
         v = self._memo_objects.get(cats)
         if v is None:
-            v = float(self._prior.objects_value(list(cats), self._target))
+            v = float(self.prior.objects_value(list(cats), self.target))
             self.prior_calls += 1
             self._memo_objects[cats] = v
         return v
 
-    def _vertex_objects(self, nd: Node) -> list[int]:
-        out: list[int] = []
-        for q in nd.governed:
-            out.extend(self._nodes[q].children)
-        return out
-
-    def _compute_omega(self, nd: Node) -> float | None:
+    def _compute(self, nd: Node) -> float | None:
+        nodes = self._g._nodes
         if nd.type is NodeType.OBJECT:
             if nd.category not in self._vocab:
-                self._known([nd.category])
+                self.known([nd.category])
                 return None
             v = self._memo_object.get(nd.category)
             if v is None:
-                v = float(self._prior.object_value(nd.category, self._target))
+                v = float(self.prior.object_value(nd.category, self.target))
                 self.prior_calls += 1
                 self._memo_object[nd.category] = v
             return v
         if nd.type is NodeType.CLIQUE:
-            return self._set_value(self._known(self._nodes[o].category for o in nd.children))
+            return self._set_value(self.known(nodes[o].category for o in nd.children))
         if nd.type is NodeType.VERTEX:
-            return self._set_value(self._known(self._nodes[o].category for o in self._vertex_objects(nd)))
+            return self._set_value(self.known(nodes[o].category
+                                              for o in self._g.region_layer.vertex_objects(nd)))
         if nd.type is NodeType.BLACK_GHOST:
-            pf = self.ghost_values.get(nd.id)  # the agent's frontier value, when it has one
+            pf = self._ghost_pf.get(nd.id)  # the agent's frontier value, when it has one
             if pf is not None:
                 return pf
             seq = self.region_sequence(nd.id)
@@ -147,47 +217,8 @@ class ValuesMixin:
             key = tuple(r for r in seq if r)  # no objects there: the rollout of the tree path's regions
             v = self._memo_rollout.get(key)
             if v is None:
-                v = float(self._prior.rollout_value([list(r) for r in key], self._target))
+                v = float(self.prior.rollout_value([list(r) for r in key], self.target))
                 self.prior_calls += 1
                 self._memo_rollout[key] = v
             return v
         return None
-
-    def region_sequence(self, node_id: int) -> list[tuple[str, ...]]:
-        """The regions met on the tree path from the root to a node's vertex, as category
-        tuples (prior-vocabulary categories, sorted); what a ghost's rollout is conditioned on."""
-        v = self.anchor_vertex(node_id)
-        if v is None:
-            return []
-        if v in self._seq_dirty:
-            self._refresh_sequences()
-        seq = self._seq.get(v, ())
-        return [self._known(self._nodes[o].category for o in region if o in self._nodes) for region in seq]
-
-    def _refresh_sequences(self) -> None:
-        """Recompute region sequences of stale vertices, top-down; stale ghosts get re-valued."""
-        dirty = self._seq_dirty
-        self._seq_dirty = set()
-        if self.root is None:
-            return
-        nodes = self._nodes
-        queue = [self.root]  # breadth-first over the vertex tree: parents before children
-        for v in queue:
-            nd = nodes[v]
-            kids = [c for c in nd.children if nodes[c].type is NodeType.VERTEX]
-            if v in dirty:
-                base = self._seq.get(nd.parent, ()) if nd.parent >= 0 else ()
-                objs = frozenset(self._vertex_objects(nd))
-                if not objs:
-                    seq = base
-                elif base and base[-1] & objs:
-                    seq = base[:-1] + (base[-1] | objs,)
-                else:
-                    seq = base + (objs,)
-                if self._seq.get(v) != seq:
-                    self._seq[v] = seq
-                    dirty.update(kids)  # their base changed
-                    for c in nd.children:
-                        if nodes[c].type is NodeType.BLACK_GHOST:
-                            self._dirty.add(c)
-            queue.extend(kids)

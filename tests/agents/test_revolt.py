@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from revolt.agents.exploration import _key
+from revolt.topograph.values import position_key as _key
 from revolt.agents.revolt import ReVoLTAgent
 from revolt.errors import ConfigError
 from revolt.eval.runner import EpisodeOptions, EpisodeRunner
