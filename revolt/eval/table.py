@@ -8,7 +8,8 @@
 prints and writes ``table.md`` there: the summary (SR / SPL / SoftSPL / DTS with 95 % intervals), how
 the episodes ended (:mod:`revolt.eval.outcomes`), every row paired episode by episode against
 :data:`BASELINE` (frontier), and the ablations (:func:`ablation_rows`) paired against
-:data:`ABLATION_BASELINE` (the full agent, ReVoLT-i). The numbers are :mod:`revolt.eval.report`'s,
+:data:`ABLATION_BASELINE` (the full agent, ReVoLT-i), and the :data:`CONTRASTS` (pairs of rows that
+answer one question each, e.g. ReVoLT-i against the semantic frontier with the same value). The numbers are :mod:`revolt.eval.report`'s,
 recomputed from each row's ``episodes.jsonl``.
 
 A row that is missing, or has fewer finished episodes than its run selected (``run.json``'s
@@ -28,6 +29,13 @@ from revolt.errors import InputError
 BASELINE = "frontier"
 #: the row the ablations are paired against (the full agent)
 ABLATION_BASELINE = "revolt_i"
+#: pairs of rows that answer one question each: (row, paired against, the question); the table shows
+#: those whose two rows were both asked
+CONTRASTS: tuple[tuple[str, str, str], ...] = (
+    ("revolt_i", "sf_scene_graph", "what the topological graph and the bandit add over the same value alone"),
+    ("frontier_c", "frontier", "what memory of the house alone buys (continuous against independent mode)"),
+    ("revolt_c", "frontier_c", "what ReVoLT adds when both keep the house in memory"),
+)
 #: the file written into the sweep dir
 TABLE_FILE = "table.md"
 
@@ -76,6 +84,26 @@ def load_rows(sweep_dir: str | Path, rows: Sequence[str] | None = None) -> list[
     return runs
 
 
+def contrast_markdown(runs: Sequence[Any]) -> str:
+    """The :data:`CONTRASTS` whose two rows are among ``runs``, each paired episode by episode
+    (``""`` when none is)."""
+    from revolt.eval.report import _fmt, paired_rows
+
+    by_name = {r.name: r for r in runs}
+    out = []
+    for row, against, question in CONTRASTS:
+        if row in by_name and against in by_name:
+            (p,) = paired_rows([by_name[against], by_name[row]], against)
+            out.append(f"| {row} − {against} | {question} | {p['episodes']} | "
+                       f"{_fmt(p['d_success'], p['d_success_lo'], p['d_success_hi'], 100.0, 1)} | "
+                       f"{_fmt(p['d_spl'], p['d_spl_lo'], p['d_spl_hi'], 1.0, 3)} | {p['spl_ratio']:.2f}× |")
+    if not out:
+        return ""
+    return "\n".join(["Contrasts (paired, same episodes; mean [95% t-interval]):", "",
+                      "| contrast | question | episodes | ΔSR (points) | ΔSPL | SPL ratio |",
+                      "|---|---|---:|---:|---:|---:|", *out])
+
+
 def table_markdown(runs: Sequence[Any], ci: str = "t") -> str:
     """The summary, the failure breakdown and the paired tables of the rows' runs."""
     from revolt.eval.outcomes import failure_markdown
@@ -98,6 +126,9 @@ def table_markdown(runs: Sequence[Any], ci: str = "t") -> str:
         lines += ["", "The ablations:", "", paired_markdown(paired_rows(abl, ABLATION_BASELINE))]
     elif ablations:
         lines += ["", f"(no ablation table: the row {ABLATION_BASELINE} they are paired against was not asked)"]
+    contrasts = contrast_markdown(runs)
+    if contrasts:
+        lines += ["", contrasts]
     return "\n".join(lines) + "\n"
 
 

@@ -7,7 +7,8 @@ import subprocess
 from pathlib import Path
 
 from revolt.eval.report import load_run, paired_markdown, paired_rows
-from revolt.eval.table import ABLATION_BASELINE, BASELINE, ablation_rows, sweep_rows
+from revolt.eval.report import Run
+from revolt.eval.table import ABLATION_BASELINE, BASELINE, CONTRASTS, ablation_rows, contrast_markdown, sweep_rows
 
 CONF = Path(__file__).resolve().parents[2] / "revolt" / "conf"
 ROWS = ["frontier", "random", "revolt_i", "abl_no_bonus"]
@@ -45,7 +46,7 @@ def test_sweep_runs_the_rows_into_a_fixed_layout_resumes_and_report_rebuilds_the
     agents = {row: json.loads((sweep / row / "run.json").read_text())["config"]["agent"] for row in ROWS}
     assert agents["frontier"]["type"] == "frontier" and agents["random"]["type"] == "random"
     assert agents["revolt_i"]["type"] == "revolt" and agents["abl_no_bonus"]["type"] == "revolt"
-    # value: null, agent=revolt's own (head)
+    # value: null, agent=revolt's own (scene_graph)
     assert json.loads((sweep / "revolt_i" / "run.json").read_text())["config"].get("value") is None
     assert json.loads((sweep / "abl_no_bonus" / "run.json").read_text())["config"]["reasoner"]["type"] == "uct"
     def records() -> dict[str, list[str]]:  # a resume rewrites the kept records in index order: compare as sets
@@ -96,5 +97,29 @@ def test_every_table_row_composes_and_builds_its_agent(compose):
                                "dataset.episodes_per_house=1"], return_hydra_config=True)
         assert cfg.name == row and cfg.split == "test" and cfg.episodes == 300
         assert cfg.hydra.sweep.subdir == row and OmegaConf.select(cfg, "hydra.sweep.dir") == "multirun/results_table"
+        if row in ("frontier_c", "revolt_c"):
+            assert cfg.eval.mode == "continuous"
+        if row == "sf_scene_graph":
+            assert cfg.agent.type == "semantic_frontier" and cfg.value.type == "scene_graph"
         if row not in ("category_oracle",):  # its table is estimated on the train split when built (test_configs)
             build_agent(cfg)
+
+
+def _run(name: str, spl: list[float]) -> Run:
+    recs = [{"id": f"e{i}", "success": float(v > 0), "spl": v, "softspl": v, "dts": 1.0 - v} for i, v in enumerate(spl)]
+    return Run(name=name, dirs=[], meta={}, records=recs)
+
+
+def test_the_contrasts_pair_the_rows_that_answer_one_question_each():
+    rows = sweep_rows()
+    for row, against, _ in CONTRASTS:  # every contrast names rows of the table
+        assert row in rows and against in rows
+    # revolt_i − sf_scene_graph: SPL 0.4 vs 0.2 on the two common episodes (a third only one row has)
+    runs = [_run("revolt_i", [0.4, 0.4, 0.9]), _run("sf_scene_graph", [0.2, 0.2]), _run("frontier", [0.1, 0.3])]
+    md = contrast_markdown(runs)
+    lines = [ln for ln in md.splitlines() if ln.startswith("| revolt_i − sf_scene_graph")]
+    assert len(lines) == 1
+    cells = [c.strip() for c in lines[0].split("|")[1:-1]]
+    assert cells[2] == "2" and cells[4].startswith("0.200") and cells[5] == "2.00×"
+    assert "frontier_c" not in md  # its rows were not asked
+    assert contrast_markdown([_run("frontier", [0.1])]) == ""

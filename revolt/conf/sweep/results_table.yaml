@@ -14,4 +14,4 @@ hydra:
     subdir: ${name}
   sweeper:
     params:
-      table_row: frontier,room_oracle,subtree_oracle,category_oracle,semantic_frontier,sf_head,revolt_i,revolt_c,revolt_i_small,semexp,ppo,abl_no_priors,abl_no_bonus,abl_no_distance,abl_cooccurrence,revolt_paper,random,oracle
+      table_row: frontier,room_oracle,subtree_oracle,category_oracle,semantic_frontier,sf_head,sf_scene_graph,revolt_i,revolt_c,frontier_c,revolt_i_small,semexp,ppo,abl_no_priors,abl_no_bonus,abl_no_distance,abl_cooccurrence,revolt_paper,random,oracle
