@@ -2,7 +2,10 @@
 
 A Stable-Baselines3 ``MultiInputPolicy`` (NatureCNN over the RGB-D frame, an MLP over GPS,
 compass and the one-hot goal) trained by ``revolt-train task=ppo`` (:mod:`revolt.rl.train`)
-maps each observation to one of the four ObjectNav actions (:data:`revolt.rl.env.ACTIONS`).
+maps each observation to one of the four ObjectNav actions (:data:`revolt.rl.env.ACTIONS`). A
+checkpoint of ``rl.algo=recurrent_ppo`` (sb3-contrib's RecurrentPPO: an LSTM after the same
+features; or ``bc_policy.zip``, the behaviour-cloned one) is recognised from the file, and its LSTM
+state is carried through the episode, zero at its start.
 The observation preprocessing is :func:`revolt.rl.env.policy_observation` with the spec
 stored in the checkpoint, so frames of any resolution are resized to what the policy saw.
 
@@ -33,6 +36,20 @@ def shipped_checkpoint() -> Path:
     return Path(str(resources.files("revolt") / "assets" / SHIPPED))
 
 
+def saved_policy_module(path: Path) -> str:
+    """The module of the policy class an SB3 ``.zip`` was saved with (``""`` if it does not say):
+    ``sb3_contrib...`` for RecurrentPPO, ``stable_baselines3...`` for PPO."""
+    import json
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            data = json.loads(z.read("data"))
+        return str((data.get("policy_class") or {}).get("__module__", ""))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return ""
+
+
 def load_sb3_ppo(path: str | Path | None, shipped: Path, what: str, task: str, device: str = "cpu") -> tuple[Any, Path]:
     """``(model, file)``: the Stable-Baselines3 PPO saved at ``path`` (``None``: ``shipped``);
     a missing file or one that is not an SB3 PPO raises :class:`CheckpointError` naming
@@ -45,8 +62,15 @@ def load_sb3_ppo(path: str | Path | None, shipped: Path, what: str, task: str, d
         from stable_baselines3 import PPO
     except ImportError as e:  # pragma: no cover - the rl extra is installed by make venv
         raise ImportError(f"agent={task} needs Stable-Baselines3: pip install -e '.[rl]'") from e
+    cls: Any = PPO
+    if saved_policy_module(p).startswith("sb3_contrib"):  # rl.algo=recurrent_ppo
+        try:
+            from sb3_contrib import RecurrentPPO
+        except ImportError as e:  # pragma: no cover - the rl extra is installed by make venv
+            raise ImportError(f"{p} is a RecurrentPPO policy: pip install -e '.[rl]' (sb3-contrib)") from e
+        cls = RecurrentPPO
     try:
-        model = PPO.load(str(p), device=device)
+        model = cls.load(str(p), device=device)
     except Exception as e:  # a zip that is not an SB3 PPO model
         raise CheckpointError(f"not a Stable-Baselines3 PPO checkpoint ({type(e).__name__}: {e})",
                               file=str(p), field="agent.checkpoint") from None
@@ -112,11 +136,15 @@ class PPOAgent(Agent):
     def _load(self) -> None:
         self.model, self.spec = load_policy(self.checkpoint, self.device)
         self.model.set_random_seed(self._seed)
+        #: an LSTM policy (rl.algo=recurrent_ppo): it keeps a state through the episode
+        self.recurrent = hasattr(self.model.policy, "lstm_actor")
 
     def reset(self, context: AgentContext, new_house: bool = True) -> None:
         if self.model is None:
             self._load()
         self.context = context
+        self._state: Any = None  # a recurrent policy's LSTM state
+        self._start = True
         self._gps = np.zeros(2, np.float32)  # the last finite GPS / compass of the episode
         self._compass = np.zeros(1, np.float32)
 
@@ -133,8 +161,14 @@ class PPOAgent(Agent):
         if compass.shape == (1,) and np.isfinite(compass).all():
             self._compass = compass
         x = policy_observation({**obs, "gps": self._gps, "compass": self._compass}, self.context.target, self.spec)
-        a, _ = self.model.predict(x, deterministic=self.deterministic)
-        return int(ACTIONS[int(a)])
+        if self.recurrent:  # the LSTM state is carried from step to step, zero at the episode's start
+            a, self._state = self.model.predict(x, state=self._state, episode_start=np.array([self._start]),
+                                                deterministic=self.deterministic)
+            self._start = False
+        else:
+            a, _ = self.model.predict(x, deterministic=self.deterministic)
+        return int(ACTIONS[int(np.asarray(a).reshape(-1)[0])])
 
     def debug_state(self) -> dict[str, Any]:
-        return {"checkpoint": str(self.checkpoint or shipped_checkpoint()), "deterministic": self.deterministic}
+        return {"checkpoint": str(self.checkpoint or shipped_checkpoint()), "deterministic": self.deterministic,
+                "recurrent": bool(getattr(self, "recurrent", False))}

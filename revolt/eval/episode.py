@@ -115,6 +115,18 @@ class OracleView:
         return getattr(self._sim, name)
 
 
+def agent_context(sim: Any, episode: Any, success_distance_m: float, max_steps: int,
+                  give_oracle: bool = False) -> AgentContext:
+    """What an agent is told at the start of ``episode`` in ``sim`` (after ``sim.reset(episode)``)."""
+    return AgentContext(
+        target=episode.object_category, camera=sim.camera, action_spec=sim.action_spec,
+        agent_radius_m=float(getattr(sim, "agent_radius_m", 0.18)),
+        success_distance_m=float(success_distance_m), max_steps=int(max_steps),
+        semantic_labels=dict(sim.semantic_labels), episode_id=str(episode.episode_id),
+        scene_id=str(episode.scene_id), oracle=OracleView(sim, episode) if give_oracle else None,
+    )
+
+
 @dataclass
 class EpisodeOptions:
     max_steps: int = 500
@@ -199,13 +211,8 @@ class EpisodeRunner:
             if not math.isfinite(d0):
                 raise RuntimeError(f"episode {episode.episode_id}: no view point reachable from the start "
                                    f"{pose.xy.tolist()} (episode file geodesic_distance {episode.geodesic_distance})")
-            ctx = AgentContext(
-                target=episode.object_category, camera=self.sim.camera, action_spec=self.sim.action_spec,
-                agent_radius_m=float(getattr(self.sim, "agent_radius_m", 0.18)),
-                success_distance_m=self.opt.success_distance_m, max_steps=self.opt.max_steps,
-                semantic_labels=dict(self.sim.semantic_labels), episode_id=str(episode.episode_id),
-                scene_id=str(episode.scene_id), oracle=OracleView(self.sim, episode) if self.opt.give_oracle else None,
-            )
+            ctx = agent_context(self.sim, episode, self.opt.success_distance_m, self.opt.max_steps,
+                                self.opt.give_oracle)
             self.agent.reset(ctx, new_house=not keep_memory)
             if self.opt.video:
                 frames.append(self._frame(obs))

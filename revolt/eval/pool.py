@@ -7,7 +7,7 @@ import queue
 import sys
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -67,6 +67,22 @@ def wants_oracle(cfg: dict[str, Any]) -> bool:
         return vtype is not None and bool(getattr(VALUES.get(vtype), "uses_oracle", False))
     except KeyError:
         return False
+
+
+def compose_eval(overrides: Sequence[str]) -> dict[str, Any]:
+    """The resolved ``revolt-eval`` config of ``overrides`` (``conf/eval.yaml``), composed outside a
+    Hydra run (no run dir): what a tool that drives agents itself builds them from."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
+
+    GlobalHydra.instance().clear()
+    with initialize_config_module("revolt.conf", version_base="1.3"):
+        cfg = compose("eval", ["paths.output_dir=null", *overrides])
+    GlobalHydra.instance().clear()
+    out = OmegaConf.to_container(cfg, resolve=True)
+    assert isinstance(out, dict)
+    return out
 
 
 def build_components(cfg: dict[str, Any]) -> tuple[Any, Any]:

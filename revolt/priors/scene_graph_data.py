@@ -274,17 +274,9 @@ def _source_digest() -> str:
 
 
 def _compose(overrides: Sequence[str]) -> dict[str, Any]:
-    from hydra import compose, initialize_config_module
-    from hydra.core.global_hydra import GlobalHydra
-    from omegaconf import OmegaConf
+    from revolt.eval.pool import compose_eval
 
-    GlobalHydra.instance().clear()
-    with initialize_config_module("revolt.conf", version_base="1.3"):
-        cfg = compose("eval", ["paths.output_dir=null", *overrides])  # no Hydra run dir here
-    GlobalHydra.instance().clear()
-    out = OmegaConf.to_container(cfg, resolve=True)
-    assert isinstance(out, dict)
-    return out
+    return compose_eval(overrides)
 
 
 def _run_jobs(job: dict[str, Any]) -> list[tuple[PartialSceneGraph, dict[str, np.ndarray], dict[str, Any]]]:

@@ -183,7 +183,7 @@ def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
     _require_sb3()
     from revolt.agents.semexp import MapSpec, map_spec_dict
 
-    model, resumed = ppo_model(rl, env, out_dir, "semexp")
+    model, resumed = ppo_model(rl, env, out_dir, "semexp", algo="ppo")  # feed-forward: the map is its memory
     if not resumed:
         model.revolt_semexp = map_spec_dict(MapSpec(**dict(rl.get("map") or {})))  # agent=semexp reads it back
     return model

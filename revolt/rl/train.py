@@ -30,6 +30,8 @@ log = logging.getLogger(__name__)
 
 #: File name of the final policy in the run directory.
 FINAL_NAME = "ppo_objectnav.zip"
+#: File name of the behaviour-cloned policy (before RL fine-tuning), with ``rl.bc``.
+BC_NAME = "bc_policy.zip"
 
 
 def _require_sb3() -> Any:
@@ -77,8 +79,13 @@ def vec_env_of(fns: list[Any], kind: str, field: str) -> Any:
 def _validate(rl: dict[str, Any]) -> None:
     for key in ("steps", "n_envs", "n_steps", "batch_size", "n_epochs"):
         v = rl.get(key)
-        if not isinstance(v, int) or v <= 0:
-            raise ConfigError("must be an integer > 0", field=f"rl.{key}", value=v)
+        if not isinstance(v, int) or v < (0 if key == "steps" else 1):
+            raise ConfigError("must be an integer >= 0" if key == "steps" else "must be an integer > 0",
+                              field=f"rl.{key}", value=v)
+    if rl["steps"] == 0 and not int((rl.get("bc") or {}).get("epochs", 0) or 0):
+        raise ConfigError("0 trains nothing: give rl.bc.epochs > 0 to clone demonstrations only", field="rl.steps",
+                          value=0)
+    algo_class(rl)
     if not float(rl.get("lr", 0)) > 0:
         raise ConfigError("must be > 0", field="rl.lr", value=rl.get("lr"))
     if (rl["n_steps"] * rl["n_envs"]) % rl["batch_size"]:
@@ -144,10 +151,8 @@ def curve_callback(path: Path, max_minutes: float | None = None, low_steps_of: A
 
 
 def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
-    """A new PPO (``MultiInputPolicy``) or, with ``rl.resume``, the saved one on ``env``."""
+    """A new model of ``rl.algo`` or, with ``rl.resume``, the saved one on ``env``."""
     _require_sb3()
-    from stable_baselines3 import PPO
-
     _, obs, _ = specs_from_config(rl)
     model, resumed = ppo_model(rl, env, out_dir, "rl")
     if not resumed:
@@ -157,26 +162,86 @@ def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
     return model
 
 
-def ppo_model(rl: dict[str, Any], env: Any, out_dir: Path, block: str) -> tuple[Any, bool]:
-    """``(model, resumed)``: the saved PPO of ``<block>.resume`` on ``env``, or a new
-    ``MultiInputPolicy`` PPO with the block's hyper-parameters (TensorBoard under ``out_dir/tb``)."""
-    from stable_baselines3 import PPO
+#: ``rl.algo``: the SB3 class and its policy for the ``Dict`` observation
+ALGOS = ("ppo", "recurrent_ppo")
+
+
+def algo_class(rl: dict[str, Any], block: str = "rl") -> tuple[Any, str]:
+    """``(class, policy name)`` of ``<block>.algo``: ``ppo`` (SB3's PPO, the feed-forward
+    ``MultiInputPolicy``) or ``recurrent_ppo`` (sb3-contrib's RecurrentPPO, ``MultiInputLstmPolicy``:
+    an LSTM after the same NatureCNN + MLP features, the memory an end-to-end ObjectNav agent needs)."""
+    algo = str(rl.get("algo", "ppo"))
+    if algo == "ppo":
+        from stable_baselines3 import PPO
+
+        return PPO, "MultiInputPolicy"
+    if algo == "recurrent_ppo":
+        try:
+            from sb3_contrib import RecurrentPPO
+        except ImportError as e:  # pragma: no cover - the rl extra is installed by make venv
+            raise ImportError(f"{block}.algo=recurrent_ppo needs sb3-contrib: pip install -e '.[rl]' "
+                              "(sb3-contrib==2.9.2)") from e
+        return RecurrentPPO, "MultiInputLstmPolicy"
+    raise ConfigError(f"must be one of {', '.join(ALGOS)}", field=f"{block}.algo", value=algo)
+
+
+def ppo_model(rl: dict[str, Any], env: Any, out_dir: Path, block: str, algo: str | None = None) -> tuple[Any, bool]:
+    """``(model, resumed)``: the saved model of ``<block>.resume`` on ``env``, or a new one of
+    ``algo`` (default ``<block>.algo``) with the block's hyper-parameters (TensorBoard under ``out_dir/tb``)."""
 
     tb = str(out_dir / "tb") if rl.get("tensorboard", True) else None
+    cls, policy = algo_class({"algo": algo or rl.get("algo", "ppo")}, block)
     resume = rl.get("resume")
     if resume:
         path = Path(str(resume))
         if not path.is_file():
             raise CheckpointError("no such checkpoint to resume", field=f"{block}.resume", value=str(path))
-        return PPO.load(str(path), env=env, device=rl.get("device", "auto"), tensorboard_log=tb), True
-    return PPO(
-        "MultiInputPolicy", env, learning_rate=float(rl["lr"]), n_steps=int(rl["n_steps"]),
+        return cls.load(str(path), env=env, device=rl.get("device", "auto"), tensorboard_log=tb), True
+    return cls(
+        policy, env, learning_rate=float(rl["lr"]), n_steps=int(rl["n_steps"]),
         batch_size=int(rl["batch_size"]), n_epochs=int(rl["n_epochs"]), gamma=float(rl.get("gamma", 0.99)),
         gae_lambda=float(rl.get("gae_lambda", 0.95)), clip_range=float(rl.get("clip_range", 0.2)),
         ent_coef=float(rl.get("ent_coef", 0.01)), vf_coef=float(rl.get("vf_coef", 0.5)),
         max_grad_norm=float(rl.get("max_grad_norm", 0.5)), tensorboard_log=tb, seed=int(rl.get("seed", 0)),
         device=rl.get("device", "auto"), verbose=0,
     ), False
+
+
+def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
+    """PIRLNav's first stage: record (or load from the cache) the ``rl.bc.demos`` demonstrations
+    and clone them into ``model.policy`` (:func:`revolt.rl.bc.behaviour_clone`); writes
+    ``bc_policy.zip`` (the cloned policy, loadable by ``agent=ppo``) and ``bc_curve.csv``.
+    Returns the cloning figures (they go into metrics.json under ``bc``)."""
+    from revolt.rl.bc import behaviour_clone
+    from revolt.rl.demos import Demos, collect, summary
+
+    bc = dict(rl.get("bc") or {})
+    d = dict(bc.get("demos") or {})
+    env_kwargs, spec, _ = specs_from_config(rl)
+    demo_env = {"grammar": env_kwargs.get("grammar"), "houses": int(d.get("houses", 32)),
+                "house_seed": int(d.get("house_seed", 6_100_000)), "min_geodesic_m": float(d.get("min_geodesic_m", 1.0)),
+                "max_geodesic_m": float(d.get("max_geodesic_m", 30.0))}
+    expert = [str(x) for x in (d.get("expert") or ["agent=frontier"])]
+    path = Path(str(d["path"])) if d.get("path") else collect(
+        expert, demo_env, spec, int(d.get("episodes", 100)), int(d.get("seed", 0)), int(d.get("max_steps", 500)),
+        str(bc.get("cache_dir") or Path("~/.cache/revolt/cache").expanduser()), force=bool(d.get("force", False)))
+    demos = Demos.load(path)
+    got = demos.meta.get("obs") or {}
+    if [got.get("width"), got.get("height")] != [spec.width, spec.height]:
+        raise ConfigError(f"demonstrations at {got.get('width')}x{got.get('height')}, the policy sees "
+                          f"{spec.width}x{spec.height}", field="rl.bc.demos.path", value=str(path))
+    log.info("bc: demonstrations %s: %s", path, json.dumps(summary(demos)))
+    res = behaviour_clone(model.policy, demos, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 1e-4)),
+                          batch_episodes=int(bc.get("batch_episodes", 4)), val_episodes=int(bc.get("val_episodes", 8)),
+                          balance=float(bc.get("balance", 0.5)), seed=int(rl.get("seed", 0)),
+                          max_minutes=check_max_minutes(bc, "rl.bc"))
+    with (out / "bc_curve.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(res["curve"][0]) if res["curve"] else ["epoch"])
+        w.writeheader()
+        w.writerows(res["curve"])
+    model.save(str(out / BC_NAME))
+    return {**{k: v for k, v in res.items() if k != "curve"}, "demos": str(path), "demos_summary": summary(demos),
+            "checkpoint": str(out / BC_NAME)}
 
 
 def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
@@ -193,6 +258,8 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
     env = make_vec_env(rl)
     try:
         model = build_model(rl, env, out)
+        bc = pretrain(rl, model, out) if int((rl.get("bc") or {}).get("epochs", 0) or 0) > 0 and not rl.get("resume") \
+            else None
         start = int(model.num_timesteps)
         every = int(rl.get("checkpoint_every", 0) or 0)
         curve = curve_callback(out / "curve.csv", check_max_minutes(rl, "rl"))
@@ -200,18 +267,20 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
         if every:
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="ppo"))
         t0, c0 = time.perf_counter(), time.process_time()
-        model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
-                    tb_log_name="ppo", progress_bar=False)
+        if int(rl["steps"]) > 0:  # rl.steps=0 with rl.bc: behaviour cloning only
+            model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
+                        tb_log_name="ppo", progress_bar=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start
         metrics = {
-            "task": "ppo", "steps_trained": done, "stopped_at_max_minutes": bool(curve.stopped_early),
+            "task": "ppo", "steps_trained": done, "stopped_at_max_minutes": bool(getattr(curve, "stopped_early", False)),
             "total_steps": int(model.num_timesteps), "n_envs": env.num_envs,
             "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
             "env_steps_per_s": round(done / max(wall, 1e-9), 1),
             "env_steps_per_cpu_s": round(done / max(cpu, 1e-9), 1),
             **buffer_stats(model, "ep_length_mean", 1),
+            "algo": str(rl.get("algo", "ppo")), "bc": bc,
             "checkpoint": str(out / FINAL_NAME),
         }
     finally:
@@ -222,8 +291,8 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
 def buffer_stats(model: Any, length_key: str, length_digits: int) -> dict[str, Any]:
     """The episodes in SB3's info buffer: their count, mean reward, mean length (``length_key``)
     and success rate (``None`` where there are none)."""
-    eps = list(model.ep_info_buffer)
-    succ = list(model.ep_success_buffer)
+    eps = list(model.ep_info_buffer or [])
+    succ = list(model.ep_success_buffer or [])
     return {
         "episodes_in_buffer": len(eps),
         "ep_reward_mean": round(float(np.mean([e["r"] for e in eps])), 4) if eps else None,
@@ -241,5 +310,9 @@ def write_metrics(out: Path, metrics: dict[str, Any], task: str) -> dict[str, An
 
 def run_from_config(cfg: DictConfig) -> dict[str, Any]:
     rl = OmegaConf.to_container(cfg.rl, resolve=True)
+    assert isinstance(rl, dict)
     out = cfg.get("paths", {}).get("output_dir") if cfg.get("paths") else None
-    return train_ppo(rl, out or os.getcwd())  # type: ignore[arg-type]
+    cache = cfg.get("paths", {}).get("cache_dir") if cfg.get("paths") else None
+    if isinstance(rl.get("bc"), dict) and not rl["bc"].get("cache_dir") and cache:
+        rl["bc"]["cache_dir"] = str(cache)  # demonstrations are cached with the other derived data
+    return train_ppo(rl, out or os.getcwd())

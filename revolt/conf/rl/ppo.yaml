@@ -1,7 +1,7 @@
 # revolt-train task=ppo — the end-to-end RGB-D PPO baseline (Stable-Baselines3; docs/learned.md).
 #   revolt-train task=ppo rl.steps=200000 rl.n_envs=2          train; run dir: ppo_objectnav.zip, checkpoints/, tb/, curve.csv
 #   revolt-train task=ppo rl.resume=RUN/checkpoints/ppo_X_steps.zip rl.steps=100000   continue a run
-algo: ppo
+algo: ppo                   # ppo (SB3 PPO, feed-forward MultiInputPolicy) | recurrent_ppo (sb3-contrib RecurrentPPO, MultiInputLstmPolicy)
 steps: 200000               # env steps to train (summed over the envs)
 n_envs: 2                   # parallel envs
 vec_env: dummy              # dummy (one process) | subproc (one process per env)
@@ -45,3 +45,22 @@ reward:                     # habitat-lab's ObjectNav reward, plus a failed-STOP
   slack: -0.01              # per step
   distance_weight: 1.0      # x decrease of the geodesic distance to the nearest view point
   failed_stop: -2.5         # added to a STOP away from the goal (habitat: 0, which collapses onto an early STOP; with gamma 0.99 a STOP is put off only if |failed_stop| > 1; docs/learned.md)
+bc:                         # behaviour cloning before RL (PIRLNav's recipe; revolt/rl/bc.py, docs/learned.md); epochs 0 = none
+  epochs: 0                 # passes over the demonstrations (the epoch with the lowest held-out NLL is kept)
+  lr: 1.0e-4                # Adam learning rate (the actor only; the critic is left to RL)
+  batch_episodes: 4         # whole episodes per batch (a recurrent policy runs each from a zero LSTM state)
+  val_episodes: 8           # episodes held out to choose the epoch
+  balance: 0.5              # action weights (n / (K n_a))^balance: 0 = plain NLL, 1 = fully balanced
+  max_minutes: null         # stop cloning after this much wall time (null: all epochs)
+  cache_dir: null           # where demonstrations are cached (null: paths.cache_dir)
+  demos:                    # revolt/rl/demos.py: an expert's episodes through the Gymnasium environment
+    path: null              # a recorded .npz to use as is (null: record, or load the cached recording of the keys below)
+    expert: [agent=frontier]  # revolt-eval overrides of the expert (agent=oracle sees the goal: the imitation gap, docs/learned.md)
+    episodes: 100           # episodes recorded
+    houses: 32              # generated training houses (rl.env.grammar), seeds house_seed ..
+    house_seed: 6100000     # far from the eval splits and from rl.env's pool
+    min_geodesic_m: 1.0     # start-to-goal geodesic bounds of the recorded episodes (the eval splits' range,
+    max_geodesic_m: 30.0    #   not rl.env's shorter training episodes)
+    seed: 0                 # episode k is drawn with env.reset(seed=seed + k)
+    max_steps: 500          # the evaluation's step budget
+    force: false            # record again even if cached

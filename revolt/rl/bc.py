@@ -1,0 +1,154 @@
+"""Behaviour cloning of an SB3 policy on recorded demonstrations (PIRLNav's first stage).
+
+:func:`behaviour_clone` maximises the log-likelihood of the expert's actions under the policy, on
+whole episodes: a recurrent policy (sb3-contrib's ``RecurrentActorCriticPolicy``, the LSTM of
+``algo: recurrent_ppo``) runs each episode from a zero LSTM state, as it does when it acts, so what
+it learns to remember is what it can remember at test time; a feed-forward policy (``algo: ppo``)
+sees single frames. Episodes of a batch are padded to the longest and the padding is masked out of
+the loss. A few episodes are held out; the epoch whose held-out loss is lowest is kept.
+
+The loss can weight the actions by the inverse of their frequency (``balance``): a frontier expert
+moves forward about half of the time and stops once per episode, and an unweighted clone that
+never stops has a low loss but never succeeds.
+"""
+from __future__ import annotations
+
+import copy
+import logging
+import math
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from revolt.rl.demos import Demos
+from revolt.rl.env import ACTIONS
+
+log = logging.getLogger(__name__)
+
+
+def is_recurrent(policy: Any) -> bool:
+    """Whether ``policy`` is sb3-contrib's recurrent actor-critic (it carries an LSTM state)."""
+    return hasattr(policy, "lstm_actor")
+
+
+def action_weights(actions: np.ndarray, balance: float) -> np.ndarray:
+    r"""Per-action loss weights :math:`w_a \propto (n / (K n_a))^{balance}`, normalised so that the
+    mean weight over the demonstrations is 1 (``balance`` 0: every action weighs 1; an action the
+    expert never took weighs 0)."""
+    K = len(ACTIONS)
+    n = np.bincount(np.asarray(actions, np.int64), minlength=K).astype(np.float64)
+    w = np.where(n > 0, (n.sum() / (K * np.maximum(n, 1))) ** float(balance), 0.0)
+    mean = float((w * n).sum() / max(n.sum(), 1))
+    return w / mean if mean > 0 else w
+
+
+def _batches(slices: Sequence[slice], batch: int, rng: np.random.Generator | None) -> list[list[slice]]:
+    order = np.arange(len(slices)) if rng is None else rng.permutation(len(slices))
+    return [[slices[i] for i in order[k:k + batch]] for k in range(0, len(order), batch)]
+
+
+def _episode_loss(policy: Any, demos: Demos, group: list[slice], weights: Any, th: Any) -> tuple[Any, int, int, float]:
+    """Weighted NLL summed over the real steps of ``group`` (episodes padded to the longest), the
+    number of real steps, the number predicted right (arg-max), and the weight sum."""
+    L = max(s.stop - s.start for s in group)
+    B = len(group)
+    rows = np.empty((B, L), np.int64)
+    mask = np.zeros((B, L), bool)
+    for b, s in enumerate(group):
+        n = s.stop - s.start
+        rows[b, :n] = np.arange(s.start, s.stop)
+        rows[b, n:] = s.stop - 1  # padding repeats the last step, masked out
+        mask[b, :n] = True
+    flat = rows.reshape(-1)  # episode-major: sb3-contrib's sequence layout (n_seq, length)
+    obs = {"rgbd": th.as_tensor(demos.rgbd[flat]).permute(0, 3, 1, 2).contiguous(),  # channel-first, as SB3 stores it
+           "state": th.as_tensor(demos.state[flat])}
+    obs = {k: v.to(policy.device) for k, v in obs.items()}  # raw: the policy's extractor scales the image
+    act = th.as_tensor(demos.action[flat], device=policy.device)
+    m = th.as_tensor(mask.reshape(-1), device=policy.device)
+    if is_recurrent(policy):
+        # every sequence is one episode from a zero state: no reset inside it (sb3-contrib's fast path)
+        starts = np.zeros((B, L), np.float32)
+        h = th.zeros(policy.lstm_actor.num_layers, B, policy.lstm_actor.hidden_size, device=policy.device)
+        features = policy.extract_features(obs)
+        pi_features = features if policy.share_features_extractor else features[0]
+        latent, _ = policy._process_sequence(pi_features, (h, h.clone()), th.as_tensor(starts.reshape(-1), device=policy.device),
+                                             policy.lstm_actor)
+        latent = policy.mlp_extractor.forward_actor(latent)
+        dist = policy._get_action_dist_from_latent(latent)
+    else:
+        dist = policy.get_distribution(obs)
+    logp = dist.log_prob(act)
+    w = weights[act] * m
+    loss = -(logp * w).sum()
+    right = int(((dist.distribution.probs.argmax(-1) == act) & m).sum().item())
+    return loss, int(m.sum().item()), right, float(w.sum().item())
+
+
+def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, batch_episodes: int = 4,
+                    val_episodes: int = 4, balance: float = 0.5, max_grad_norm: float = 0.5, seed: int = 0,
+                    max_minutes: float | None = None) -> dict[str, Any]:
+    """Clone ``demos`` into ``policy`` (in place; module docstring). Returns the curve and the
+    held-out figures of the kept epoch: ``val_nll`` (mean NLL per step, unweighted), ``val_accuracy``
+    (arg-max agrees with the expert) and ``val_majority`` (the accuracy of always taking the most
+    frequent training action, the floor a clone must beat)."""
+    import torch as th
+
+    eps = demos.episode_slices()
+    if len(eps) < 2:
+        raise ValueError(f"behaviour cloning needs at least 2 demonstration episodes; got {len(eps)}")
+    rng = np.random.default_rng(seed)
+    th.manual_seed(seed)
+    nval = min(max(int(val_episodes), 1), len(eps) - 1)
+    order = rng.permutation(len(eps))
+    val = [eps[i] for i in sorted(order[:nval])]
+    train = [eps[i] for i in sorted(order[nval:])]
+    train_act = np.concatenate([demos.action[s] for s in train])
+    weights = th.as_tensor(action_weights(train_act, balance), dtype=th.float32, device=policy.device)
+    ones = th.ones_like(weights)
+    majority = int(np.bincount(train_act, minlength=len(ACTIONS)).argmax())
+    val_act = np.concatenate([demos.action[s] for s in val])
+    params = [p for n, p in policy.named_parameters() if "value_net" not in n and "lstm_critic" not in n]
+    opt = th.optim.Adam(params, lr=float(lr))
+    curve: list[dict[str, Any]] = []
+    best: tuple[float, dict[str, Any], dict[str, Any]] | None = None
+    t0 = time.perf_counter()
+    for epoch in range(1, int(epochs) + 1):
+        policy.set_training_mode(True)
+        tot, n = 0.0, 0
+        for group in _batches(train, int(batch_episodes), rng):
+            loss, steps, _, wsum = _episode_loss(policy, demos, group, weights, th)
+            opt.zero_grad()
+            (loss / max(wsum, 1e-9)).backward()
+            th.nn.utils.clip_grad_norm_(params, float(max_grad_norm))
+            opt.step()
+            tot += float(loss.item())
+            n += steps
+        policy.set_training_mode(False)
+        with th.no_grad():
+            vl, vn, vr = 0.0, 0, 0
+            for group in _batches(val, int(batch_episodes), None):
+                loss, steps, right, _ = _episode_loss(policy, demos, group, ones, th)
+                vl += float(loss.item())
+                vn += steps
+                vr += right
+        row = {"epoch": epoch, "train_wnll": round(tot / max(n, 1), 4), "val_nll": round(vl / max(vn, 1), 4),
+               "val_accuracy": round(vr / max(vn, 1), 4), "wall_s": round(time.perf_counter() - t0, 1)}
+        curve.append(row)
+        log.info("bc: %s", row)
+        if best is None or row["val_nll"] < best[0]:
+            best = (row["val_nll"], copy.deepcopy(policy.state_dict()), row)
+        if max_minutes is not None and time.perf_counter() - t0 > 60.0 * float(max_minutes):
+            log.info("bc: stopped after %.1f min (max_minutes)", (time.perf_counter() - t0) / 60)
+            break
+    if best is not None:
+        policy.load_state_dict(best[1])
+    kept = best[2] if best is not None else {}
+    return {"epochs_run": len(curve), "kept_epoch": kept.get("epoch"), "val_nll": kept.get("val_nll"),
+            "val_accuracy": kept.get("val_accuracy"),
+            "val_majority": round(float(np.mean(val_act == majority)), 4),
+            "train_episodes": len(train), "val_episodes": len(val), "train_steps": int(len(train_act)),
+            "action_weights": {ACTIONS[i].name.lower(): round(float(w), 3) for i, w in enumerate(weights.tolist())},
+            "recurrent": is_recurrent(policy), "wall_s": round(time.perf_counter() - t0, 1),
+            "curve": curve, "nll_uniform": round(math.log(len(ACTIONS)), 4)}

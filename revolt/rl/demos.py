@@ -1,0 +1,215 @@
+"""Demonstrations for the learned baselines: an expert's trajectories recorded through the
+Gymnasium environment, at the policy's resolution (docs/learned.md, "Demonstrations").
+
+The expert is any agent of the registry, built from ``revolt-eval`` overrides (default
+``agent=frontier``: it sees what the policy sees, RGB-D, GPS and compass, plus the detector's
+output of the same frames). It acts in :class:`revolt.simulators.gym_env.ProcHouseEnv` on
+generated training houses (seeds from ``house_seed``, far from the eval splits); at every step the
+frame is turned into the policy's input (:func:`revolt.rl.env.policy_observation`) and stored with
+the expert's action as an index into :data:`revolt.rl.env.ACTIONS`.
+
+The shortest-path oracle (``agent=oracle``) can be the expert too, **with care**: it sees the goal,
+so its actions are a function of things the policy cannot observe (the imitation gap). A policy
+cloned from it learns "walk purposefully", not "search"; a frontier expert's actions are
+reachable from the policy's own input.
+
+A recording is a :class:`Demos` (``.npz``: ``rgbd (N, H, W, 4) uint8``, ``state (N, S) float32``,
+``action (N,) int64``, ``episode_start (N,) bool`` and a per-episode table), cached under
+``<cache_dir>/demos/<key>.npz``, the key a digest of everything that decides its content.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from revolt.errors import ConfigError
+from revolt.rl.env import ACTIONS, ObsSpec, policy_observation
+
+log = logging.getLogger(__name__)
+
+#: bump when what a recording means changes (invalidates the cache)
+DEMOS_VERSION = 1
+
+
+@dataclass
+class Demos:
+    """Recorded expert steps, episode after episode (module docstring)."""
+
+    rgbd: np.ndarray
+    state: np.ndarray
+    action: np.ndarray
+    episode_start: np.ndarray
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = len(self.action)
+        for name in ("rgbd", "state", "episode_start"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"Demos.{name}: {len(getattr(self, name))} rows, expected {n} (one per action)")
+        if n and not bool(self.episode_start[0]):
+            raise ValueError("Demos.episode_start: the first step must start an episode")
+
+    def __len__(self) -> int:
+        return int(len(self.action))
+
+    def episode_slices(self) -> list[slice]:
+        """The rows of each episode."""
+        starts = np.flatnonzero(self.episode_start).tolist() + [len(self)]
+        return [slice(a, b) for a, b in zip(starts[:-1], starts[1:])]
+
+    def select(self, episodes: Sequence[int]) -> Demos:
+        """The demonstrations of the given episode indices, in that order."""
+        sl = self.episode_slices()
+        rows = np.concatenate([np.arange(sl[i].start, sl[i].stop) for i in episodes]) if len(episodes) \
+            else np.zeros(0, np.int64)
+        return Demos(self.rgbd[rows], self.state[rows], self.action[rows], self.episode_start[rows],
+                     [self.episodes[i] for i in episodes], dict(self.meta))
+
+    def action_counts(self) -> dict[str, int]:
+        """How often the expert took each policy action."""
+        c = np.bincount(self.action, minlength=len(ACTIONS))
+        return {ACTIONS[i].name.lower(): int(c[i]) for i in range(len(ACTIONS))}
+
+    def save(self, path: str | Path) -> Path:
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        tmp = p.with_name(p.name + ".tmp.npz")
+        np.savez_compressed(tmp, rgbd=self.rgbd, state=self.state, action=self.action,
+                            episode_start=self.episode_start,
+                            table=np.frombuffer(json.dumps({"episodes": self.episodes, "meta": self.meta}).encode(),
+                                                dtype=np.uint8))
+        tmp.replace(p)  # a recording is whole or absent
+        return p
+
+    @classmethod
+    def load(cls, path: str | Path) -> Demos:
+        p = Path(path)
+        try:
+            with np.load(p) as z:
+                table = json.loads(bytes(z["table"]).decode())
+                return cls(z["rgbd"], z["state"], z["action"].astype(np.int64), z["episode_start"].astype(bool),
+                           list(table["episodes"]), dict(table["meta"]))
+        except (OSError, KeyError, ValueError) as e:
+            raise ValueError(f"{p}: not a demonstrations file of revolt.rl.demos ({type(e).__name__}: {e})") from None
+
+
+def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, episodes: int, seed: int = 0,
+           max_steps: int = 500) -> Demos:
+    """Run the expert for ``episodes`` episodes of the Gymnasium environment and record them.
+
+    Args:
+        expert: ``revolt-eval`` overrides that build the expert (e.g. ``["agent=frontier"]``); its
+            ``simulator`` block is the environment's simulator, so it sees what it sees in evaluation.
+        env_kwargs: :class:`~revolt.simulators.gym_env.ProcHouseEnv` arguments (``grammar``, ``houses``,
+            ``house_seed``, geodesic bounds; ``simulator`` entries override the expert's).
+        spec: the policy's observation (frame size, depth range, GPS scale).
+        episodes: episodes to record; episode ``k`` is drawn by ``env.reset(seed=seed + k)``.
+        max_steps: the step budget of an episode (the evaluation's 500).
+    """
+    from revolt.agents.base import build_agent
+    from revolt.eval.episode import _seed_everything, agent_context, episode_seed, single_threaded
+    from revolt.eval.pool import compose_eval, wants_oracle
+    from revolt.plugins import load_plugins
+    from revolt.simulators.gym_env import ProcHouseEnv
+    from revolt.types import Action
+
+    if not isinstance(episodes, int) or episodes <= 0:
+        raise ConfigError("must be an integer > 0", field="demos.episodes", value=episodes)
+    load_plugins()
+    cfg = compose_eval(list(expert))
+    sim_cfg = {k: v for k, v in dict(cfg["simulator"]).items() if k not in ("type", "faults")}
+    if str(cfg["simulator"].get("type", "prochouse")) != "prochouse":
+        raise ConfigError("demonstrations are recorded in the prochouse Gymnasium environment",
+                          field="simulator.type", value=cfg["simulator"].get("type"))
+    kw = dict(env_kwargs)
+    sim_cfg.update({k: v for k, v in dict(kw.pop("simulator", None) or {}).items() if k != "type"})
+    kw.pop("distance", None)  # the shaping distance does not matter to a recording
+    env = ProcHouseEnv(simulator=sim_cfg, max_steps=int(max_steps), **kw)
+    agent = build_agent(cfg)
+    oracle = wants_oracle(cfg)
+    success_m = float(cfg["eval"].get("success_distance_m", 0.1))
+    rgbd: list[np.ndarray] = []
+    state: list[np.ndarray] = []
+    act: list[int] = []
+    start: list[bool] = []
+    table: list[dict[str, Any]] = []
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        with single_threaded():
+            for k in range(episodes):
+                obs, info = env.reset(seed=int(seed) + k)
+                ep = env.episode
+                assert ep is not None
+                s = episode_seed(int(seed), str(ep.episode_id))
+                _seed_everything(s)
+                if callable(getattr(agent, "seed", None)):
+                    agent.seed(s)
+                agent.reset(agent_context(env.sim, ep, success_m, max_steps, oracle), new_house=True)
+                first, steps, done = len(act), 0, False
+                while not done:
+                    a = Action(int(agent.act(obs)))
+                    if a not in ACTIONS:
+                        raise ValueError(f"expert {' '.join(expert)} took {a.name}, which the policy cannot take "
+                                         f"(its actions: {', '.join(x.name for x in ACTIONS)})")
+                    x = policy_observation(obs, ep.object_category, spec)
+                    rgbd.append(x["rgbd"])
+                    state.append(x["state"])
+                    act.append(ACTIONS.index(a))
+                    start.append(steps == 0)
+                    obs, _, terminated, truncated, info = env.step(int(a))
+                    steps += 1
+                    done = bool(terminated or truncated)
+                table.append({"id": str(ep.episode_id), "target": ep.object_category, "first": first, "steps": steps,
+                              "success": bool(info["success"]), "spl": round(float(info["spl"]), 4),
+                              "stopped": bool(act[-1] == ACTIONS.index(Action.STOP))})
+                log.info("demos: episode %d/%d %s (%s): %d steps, success %s", k + 1, episodes, ep.episode_id,
+                         ep.object_category, steps, info["success"])
+    finally:
+        env.close()
+    H, W = spec.height, spec.width
+    meta = {"expert": list(expert), "episodes": episodes, "seed": int(seed), "max_steps": int(max_steps),
+            "obs": {"width": spec.width, "height": spec.height, "max_depth_m": spec.max_depth_m,
+                    "gps_scale_m": spec.gps_scale_m},
+            "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
+    return Demos(np.asarray(rgbd, np.uint8).reshape(-1, H, W, 4), np.asarray(state, np.float32).reshape(len(act), -1),
+                 np.asarray(act, np.int64), np.asarray(start, bool), table, meta)
+
+
+def cache_path(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, episodes: int, seed: int,
+               max_steps: int, cache_dir: str | Path) -> Path:
+    """Where :func:`collect` keeps the recording of these arguments."""
+    req = {"expert": list(expert), "env": env_kwargs, "obs": [spec.width, spec.height, spec.max_depth_m, spec.gps_scale_m],
+           "episodes": int(episodes), "seed": int(seed), "max_steps": int(max_steps), "version": DEMOS_VERSION}
+    key = hashlib.sha256(json.dumps(req, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return Path(cache_dir).expanduser() / "demos" / f"demos_{key}.npz"
+
+
+def collect(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, episodes: int, seed: int,
+            max_steps: int, cache_dir: str | Path, force: bool = False) -> Path:
+    """:func:`record`, cached (``force``: record again). Returns the file."""
+    path = cache_path(expert, env_kwargs, spec, episodes, seed, max_steps, cache_dir)
+    if path.is_file() and not force:
+        return path
+    demos = record(expert, env_kwargs, spec, episodes, seed, max_steps)
+    return demos.save(path)
+
+
+def summary(d: Demos) -> dict[str, Any]:
+    """Counts of a recording, for logs and metrics."""
+    succ = [e["success"] for e in d.episodes]
+    return {"episodes": len(d.episodes), "steps": len(d), "success_rate": round(float(np.mean(succ)), 4) if succ else None,
+            "mean_steps": round(len(d) / max(len(d.episodes), 1), 1), "actions": d.action_counts(),
+            "mb": round((d.rgbd.nbytes + d.state.nbytes) / 2**20, 1),
+            "record_cpu_s": d.meta.get("cpu_s"), "steps_per_cpu_s": round(len(d) / d.meta["cpu_s"], 1)
+            if d.meta.get("cpu_s") else None}
+
+

@@ -1,0 +1,159 @@
+"""Demonstrations through the Gymnasium environment, behaviour cloning (feed-forward and recurrent),
+and agent=ppo acting with a recurrent (RecurrentPPO) checkpoint."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("sb3_contrib")
+
+from revolt.agents.ppo import PPOAgent  # noqa: E402
+from revolt.errors import ConfigError  # noqa: E402
+from revolt.rl.bc import action_weights, behaviour_clone  # noqa: E402
+from revolt.rl.demos import Demos, cache_path, collect, record  # noqa: E402
+from revolt.rl.env import ACTIONS, ObsSpec, policy_observation  # noqa: E402
+from revolt.rl.train import BC_NAME, FINAL_NAME, make_vec_env, ppo_model, train_ppo  # noqa: E402
+from revolt.simulators.gym_env import ProcHouseEnv  # noqa: E402
+from revolt.types import Action, AgentContext  # noqa: E402
+
+ENV = {"grammar": "default", "houses": 2, "n_rooms": 3, "max_steps": 40, "simulator": {"width": 64, "height": 48}}
+DEMO_ENV = {"grammar": "default", "houses": 2, "house_seed": 6100000, "n_rooms": 3, "max_geodesic_m": 8.0}
+SPEC = ObsSpec(40, 36)
+
+
+def rl_cfg(**over):
+    cfg = {"steps": 0, "n_envs": 1, "vec_env": "dummy", "lr": 3e-4, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
+           "seed": 0, "checkpoint_every": 0, "threads": 1, "device": "cpu", "tensorboard": False,
+           "algo": "recurrent_ppo", "env": ENV, "obs": {"width": 40, "height": 36}}
+    cfg.update(over)
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return record(["agent=frontier"], DEMO_ENV, SPEC, 3, seed=0, max_steps=30)
+
+
+def test_recording_holds_the_experts_steps_at_the_policys_resolution(demos):
+    d = demos
+    assert len(d.episodes) == 3 and len(d) == sum(e["steps"] for e in d.episodes)
+    assert d.rgbd.shape == (len(d), 36, 40, 4) and d.rgbd.dtype == np.uint8 and d.state.shape == (len(d), 25)
+    assert [s.start for s in d.episode_slices()] == [e["first"] for e in d.episodes]
+    assert set(np.unique(d.action)) <= set(range(len(ACTIONS)))
+    for e, s in zip(d.episodes, d.episode_slices()):
+        assert 1 <= e["steps"] <= 30 and s.stop - s.start == e["steps"]
+        # the goal one-hot is the episode's target, on every step
+        assert (d.state[s, 4:].argmax(1) == d.state[s.start, 4:].argmax()).all()
+        # an episode ends at the expert's STOP or at the step budget
+        assert e["stopped"] == (int(d.action[s.stop - 1]) == ACTIONS.index(Action.STOP))
+        assert e["stopped"] or e["steps"] == 30
+    # the first frame is what the environment shows at reset, seen through the policy's preprocessing
+    from revolt.eval.pool import compose_eval
+
+    sim = {k: v for k, v in compose_eval(["agent=frontier"])["simulator"].items() if k not in ("type", "faults")}
+    env = ProcHouseEnv(simulator=sim, max_steps=30, **DEMO_ENV)
+    obs, _ = env.reset(seed=0)
+    x = policy_observation(obs, env.episode.object_category, SPEC)
+    first_id = env.episode.episode_id
+    env.close()
+    assert np.array_equal(x["rgbd"], d.rgbd[0]) and np.array_equal(x["state"], d.state[0])
+    assert d.episodes[0]["id"] == first_id
+
+
+def test_recordings_round_trip_and_are_cached(demos, tmp_path):
+    p = demos.save(tmp_path / "d.npz")
+    e = Demos.load(p)
+    assert np.array_equal(e.rgbd, demos.rgbd) and np.array_equal(e.action, demos.action)
+    assert e.episodes == demos.episodes and e.meta["expert"] == ["agent=frontier"]
+    sub = e.select([2, 0])
+    assert [x["id"] for x in sub.episodes] == [demos.episodes[2]["id"], demos.episodes[0]["id"]]
+    assert len(sub) == demos.episodes[2]["steps"] + demos.episodes[0]["steps"] and sub.episode_start[0]
+    # collect records once, then returns the cached file; another key (seed) is another file
+    a = collect(["agent=frontier"], DEMO_ENV, SPEC, 1, 0, 10, tmp_path)
+    t = a.stat().st_mtime_ns
+    assert collect(["agent=frontier"], DEMO_ENV, SPEC, 1, 0, 10, tmp_path) == a and a.stat().st_mtime_ns == t
+    assert cache_path(["agent=frontier"], DEMO_ENV, SPEC, 1, 1, 10, tmp_path) != a
+    (tmp_path / "junk.npz").write_bytes(b"nope")
+    with pytest.raises(ValueError, match="junk.npz: not a demonstrations file"):
+        Demos.load(tmp_path / "junk.npz")
+
+
+def test_action_weights_follow_the_formula():
+    acts = np.array([1] * 6 + [2] * 3 + [0] * 1)  # no turn_right
+    w = action_weights(acts, 1.0)
+    n = np.array([1, 6, 3, 0])
+    raw = np.where(n > 0, 10 / (4 * np.maximum(n, 1)), 0.0)
+    assert np.allclose(w, raw / ((raw * n).sum() / 10))
+    assert w[3] == 0.0 and w[0] > w[2] > w[1]
+    assert np.allclose(action_weights(acts, 0.0)[:3], 1.0)
+    assert np.isclose((action_weights(acts, 0.5) * n).sum() / n.sum(), 1.0)  # mean weight 1
+
+
+def _memory_demos(n_eps: int, length: int, seed: int) -> Demos:
+    """The action of every step is given by a cue seen only on the episode's first step (state[4]),
+    the frames are blank: only a policy that remembers can do better than the majority."""
+    rng = np.random.default_rng(seed)
+    rgbd, state, act, start = [], [], [], []
+    for _ in range(n_eps):
+        cue = int(rng.integers(2))
+        for t in range(length):
+            rgbd.append(np.zeros((36, 40, 4), np.uint8))
+            s = np.zeros(25, np.float32)
+            s[4] = (1.0 if cue else -1.0) if t == 0 else 0.0
+            state.append(s)
+            act.append(ACTIONS.index(Action.TURN_LEFT) if cue else ACTIONS.index(Action.TURN_RIGHT))
+            start.append(t == 0)
+    return Demos(np.array(rgbd), np.array(state), np.array(act), np.array(start), [{} for _ in range(n_eps)], {})
+
+
+@pytest.mark.parametrize("algo", ["recurrent_ppo", "ppo"])
+def test_only_the_recurrent_clone_remembers_what_it_saw_at_the_start(algo, tmp_path):
+    env = make_vec_env(rl_cfg(algo=algo))
+    try:
+        model, _ = ppo_model(rl_cfg(algo=algo), env, tmp_path, "rl")
+        d = _memory_demos(48, 6, 0)
+        res = behaviour_clone(model.policy, d, epochs=40, lr=1e-3, batch_episodes=8, val_episodes=16, balance=0.0)
+    finally:
+        env.close()
+    assert res["recurrent"] is (algo == "recurrent_ppo")
+    assert res["val_majority"] <= 0.7 and res["kept_epoch"] is not None
+    if algo == "recurrent_ppo":
+        assert res["val_accuracy"] >= 0.95, res["curve"][-3:]
+    else:  # a frame-by-frame policy sees the cue on the first step only
+        assert res["val_accuracy"] <= 0.8, res["curve"][-3:]
+
+
+def test_bc_only_training_writes_a_recurrent_policy_the_agent_acts_with(demos, tmp_path):
+    path = demos.save(tmp_path / "demos.npz")
+    bad = dict(rl_cfg(), bc={"epochs": 2, "demos": {"path": str(path)}})
+    with pytest.raises(ConfigError, match=r"rl\.bc\.demos\.path"):  # recorded at 40x36, the policy sees 48x36
+        train_ppo({**bad, "obs": {"width": 48, "height": 36}}, tmp_path / "bad")
+    m = train_ppo(dict(rl_cfg(), bc={"epochs": 2, "val_episodes": 1, "demos": {"path": str(path)}}), tmp_path / "run")
+    assert m["steps_trained"] == 0 and m["algo"] == "recurrent_ppo"
+    bc = m["bc"]
+    assert bc["epochs_run"] == 2 and bc["recurrent"] is True and bc["train_episodes"] == 2
+    assert json.loads((tmp_path / "run" / "metrics.json").read_text())["bc"]["kept_epoch"] in (1, 2)
+    assert (tmp_path / "run" / BC_NAME).is_file() and (tmp_path / "run" / FINAL_NAME).is_file()
+    assert len((tmp_path / "run" / "bc_curve.csv").read_text().splitlines()) == 3
+    agent = PPOAgent(checkpoint=str(tmp_path / "run" / BC_NAME))
+    assert agent.recurrent and agent.debug_state()["recurrent"] is True
+    env = ProcHouseEnv(**ENV)
+    obs, info = env.reset(seed=1)
+    agent.reset(AgentContext(target=info["object_category"], camera=env.sim.camera))
+    first = [agent.act(obs) for _ in range(3)]
+    state_after = agent._state
+    assert state_after is not None and all(a in {int(x) for x in ACTIONS} for a in first)
+    agent.reset(AgentContext(target=info["object_category"], camera=env.sim.camera))
+    assert agent._state is None and agent._start  # a new episode starts from a zero LSTM state
+    assert agent.act(obs) == first[0]  # deterministic, and the same state at the start
+    env.close()
+
+
+def test_a_bad_algo_or_nothing_to_train_names_the_field(tmp_path):
+    with pytest.raises(ConfigError, match=r"rl\.algo"):
+        train_ppo(rl_cfg(algo="a2c", steps=64), tmp_path)
+    with pytest.raises(ConfigError, match=r"rl\.steps"):  # 0 steps and no cloning trains nothing
+        train_ppo(rl_cfg(steps=0), tmp_path)
