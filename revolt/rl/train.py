@@ -207,6 +207,17 @@ def ppo_model(rl: dict[str, Any], env: Any, out_dir: Path, block: str, algo: str
     ), False
 
 
+def freeze_actor(policy: Any) -> list[Any]:
+    """Stop the gradients of everything the action distribution depends on (the features, the
+    actor's LSTM and MLP, the action head), so that PPO's updates fit the critic alone; returns
+    the parameters frozen (``requires_grad_(True)`` them to thaw)."""
+    critic = ("value_net", "lstm_critic", "mlp_extractor.value_net", "critic")
+    out = [p for n, p in policy.named_parameters() if not n.startswith(critic) and p.requires_grad]
+    for p in out:
+        p.requires_grad_(False)
+    return out
+
+
 def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     """PIRLNav's first stage: record (or load from the cache) the ``rl.bc.demos`` demonstrations
     and clone them into ``model.policy`` (:func:`revolt.rl.bc.behaviour_clone`); writes
@@ -267,8 +278,16 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
         if every:
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="ppo"))
         t0, c0 = time.perf_counter(), time.process_time()
-        if int(rl["steps"]) > 0:  # rl.steps=0 with rl.bc: behaviour cloning only
-            model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
+        warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None else 0
+        if warm > 0 and int(rl["steps"]) > 0:  # PIRLNav: fit the critic to the cloned actor before RL moves it
+            frozen = freeze_actor(model.policy)
+            model.learn(total_timesteps=min(warm, int(rl["steps"])), callback=cbs, reset_num_timesteps=True,
+                        tb_log_name="ppo", progress_bar=False)
+            for prm in frozen:
+                prm.requires_grad_(True)
+        left = int(rl["steps"]) - (min(warm, int(rl["steps"])) if warm > 0 else 0)
+        if left > 0:  # rl.steps=0 with rl.bc: behaviour cloning only
+            model.learn(total_timesteps=left, callback=cbs, reset_num_timesteps=not (rl.get("resume") or warm > 0),
                         tb_log_name="ppo", progress_bar=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))

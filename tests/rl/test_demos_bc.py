@@ -157,3 +157,29 @@ def test_a_bad_algo_or_nothing_to_train_names_the_field(tmp_path):
         train_ppo(rl_cfg(algo="a2c", steps=64), tmp_path)
     with pytest.raises(ConfigError, match=r"rl\.steps"):  # 0 steps and no cloning trains nothing
         train_ppo(rl_cfg(steps=0), tmp_path)
+
+
+def test_critic_warm_up_leaves_the_cloned_actor_as_it_is_then_ppo_fine_tunes_it(demos, tmp_path):
+    import torch
+
+    from revolt.rl.train import freeze_actor
+
+    env = make_vec_env(rl_cfg())
+    try:
+        model, _ = ppo_model(rl_cfg(), env, tmp_path, "rl")
+        before = {n: p.detach().clone() for n, p in model.policy.named_parameters()}
+        frozen = freeze_actor(model.policy)
+        model.learn(total_timesteps=32)
+        for p in frozen:
+            p.requires_grad_(True)
+        moved = {n for n, p in model.policy.named_parameters() if not torch.equal(p, before[n])}
+    finally:
+        env.close()
+    assert moved and all(n.startswith(("value_net", "lstm_critic", "mlp_extractor.value_net")) for n in moved)
+    assert "action_net.weight" not in moved and "lstm_actor.weight_ih_l0" not in moved
+    # the whole recipe: clone, warm the critic up for 32 steps, then PPO for the other 32
+    path = demos.save(tmp_path / "demos.npz")
+    m = train_ppo(dict(rl_cfg(steps=64), bc={"epochs": 1, "val_episodes": 1, "critic_warmup_steps": 32,
+                                            "demos": {"path": str(path)}}), tmp_path / "run")
+    assert m["total_steps"] == 64 and m["bc"]["epochs_run"] == 1
+    assert (tmp_path / "run" / BC_NAME).is_file() and (tmp_path / "run" / FINAL_NAME).is_file()

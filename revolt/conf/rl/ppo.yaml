@@ -52,6 +52,7 @@ bc:                         # behaviour cloning before RL (PIRLNav's recipe; rev
   val_episodes: 8           # episodes held out to choose the epoch
   balance: 0.5              # action weights (n / (K n_a))^balance: 0 = plain NLL, 1 = fully balanced
   max_minutes: null         # stop cloning after this much wall time (null: all epochs)
+  critic_warmup_steps: 0    # with rl.steps > 0: the first env steps of PPO update the critic only (the cloned actor frozen)
   cache_dir: null           # where demonstrations are cached (null: paths.cache_dir)
   demos:                    # revolt/rl/demos.py: an expert's episodes through the Gymnasium environment
     path: null              # a recorded .npz to use as is (null: record, or load the cached recording of the keys below)
