@@ -33,12 +33,12 @@ def is_recurrent(policy: Any) -> bool:
     return hasattr(policy, "lstm_actor")
 
 
-def action_weights(actions: np.ndarray, balance: float) -> np.ndarray:
-    r"""Per-action loss weights :math:`w_a \propto (n / (K n_a))^{balance}`, normalised so that the
-    mean weight over the demonstrations is 1 (``balance`` 0: every action weighs 1; an action the
-    expert never took weighs 0)."""
-    K = len(ACTIONS)
-    n = np.bincount(np.asarray(actions, np.int64), minlength=K).astype(np.float64)
+def action_weights(actions: np.ndarray, balance: float, n_actions: int = len(ACTIONS)) -> np.ndarray:
+    r"""Per-action loss weights :math:`w_a \propto (n / (K n_a))^{balance}` over the ``K`` actions
+    the expert took, normalised so that the mean weight over the demonstrations is 1 (``balance`` 0:
+    every action weighs 1; an action the expert never took weighs 0)."""
+    n = np.bincount(np.asarray(actions, np.int64), minlength=int(n_actions)).astype(np.float64)
+    K = max(int((n > 0).sum()), 1)
     w = np.where(n > 0, (n.sum() / (K * np.maximum(n, 1))) ** float(balance), 0.0)
     mean = float((w * n).sum() / max(n.sum(), 1))
     return w / mean if mean > 0 else w
@@ -62,9 +62,9 @@ def _episode_loss(policy: Any, demos: Demos, group: list[slice], weights: Any, t
         rows[b, n:] = s.stop - 1  # padding repeats the last step, masked out
         mask[b, :n] = True
     flat = rows.reshape(-1)  # episode-major: sb3-contrib's sequence layout (n_seq, length)
-    obs = {"rgbd": th.as_tensor(demos.rgbd[flat]).permute(0, 3, 1, 2).contiguous(),  # channel-first, as SB3 stores it
-           "state": th.as_tensor(demos.state[flat])}
-    obs = {k: v.to(policy.device) for k, v in obs.items()}  # raw: the policy's extractor scales the image
+    # SB3's own conversion: images to channel-first where the space is, on the policy's device; the
+    # extractor scales them
+    obs, _ = policy.obs_to_tensor({k: v[flat] for k, v in demos.obs.items()})
     act = th.as_tensor(demos.action[flat], device=policy.device)
     m = th.as_tensor(mask.reshape(-1), device=policy.device)
     if is_recurrent(policy):
@@ -105,10 +105,12 @@ def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, ba
     val = [eps[i] for i in sorted(order[:nval])]
     train = [eps[i] for i in sorted(order[nval:])]
     train_act = np.concatenate([demos.action[s] for s in train])
-    weights = th.as_tensor(action_weights(train_act, balance), dtype=th.float32, device=policy.device)
+    weights = th.as_tensor(action_weights(train_act, balance, int(policy.action_space.n)), dtype=th.float32,
+                           device=policy.device)
     ones = th.ones_like(weights)
-    majority = int(np.bincount(train_act, minlength=len(ACTIONS)).argmax())
+    majority = int(np.bincount(train_act).argmax())
     val_act = np.concatenate([demos.action[s] for s in val])
+    n_act = int(policy.action_space.n)
     params = [p for n, p in policy.named_parameters() if "value_net" not in n and "lstm_critic" not in n]
     opt = th.optim.Adam(params, lr=float(lr))
     curve: list[dict[str, Any]] = []
@@ -149,6 +151,7 @@ def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, ba
             "val_accuracy": kept.get("val_accuracy"),
             "val_majority": round(float(np.mean(val_act == majority)), 4),
             "train_episodes": len(train), "val_episodes": len(val), "train_steps": int(len(train_act)),
-            "action_weights": {ACTIONS[i].name.lower(): round(float(w), 3) for i, w in enumerate(weights.tolist())},
+            "action_weights": {(ACTIONS[i].name.lower() if n_act == len(ACTIONS) else str(i)): round(float(w), 3)
+                               for i, w in enumerate(weights.tolist()) if w > 0},
             "recurrent": is_recurrent(policy), "wall_s": round(time.perf_counter() - t0, 1),
-            "curve": curve, "nll_uniform": round(math.log(len(ACTIONS)), 4)}
+            "curve": curve, "nll_uniform": round(math.log(n_act), 4)}

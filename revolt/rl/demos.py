@@ -13,8 +13,9 @@ so its actions are a function of things the policy cannot observe (the imitation
 cloned from it learns "walk purposefully", not "search"; a frontier expert's actions are
 reachable from the policy's own input.
 
-A recording is a :class:`Demos` (``.npz``: ``rgbd (N, H, W, 4) uint8``, ``state (N, S) float32``,
-``action (N,) int64``, ``episode_start (N,) bool`` and a per-episode table), cached under
+A recording is a :class:`Demos` (``.npz``: the observation arrays, here ``rgbd (N, H, W, 4) uint8``
+and ``state (N, S) float32``, ``action (N,) int64``, ``episode_start (N,) bool`` and a per-episode
+table), cached under
 ``<cache_dir>/demos/<key>.npz``, the key a digest of everything that decides its content.
 """
 from __future__ import annotations
@@ -41,10 +42,11 @@ DEMOS_VERSION = 1
 
 @dataclass
 class Demos:
-    """Recorded expert steps, episode after episode (module docstring)."""
+    """Recorded expert steps, episode after episode (module docstring). ``obs`` holds the policy's
+    observation arrays by key (``rgbd`` and ``state`` for ``agent=ppo``; ``map`` and ``state`` for the
+    SemExp goal policy), one row per step."""
 
-    rgbd: np.ndarray
-    state: np.ndarray
+    obs: dict[str, np.ndarray]
     action: np.ndarray
     episode_start: np.ndarray
     episodes: list[dict[str, Any]] = field(default_factory=list)
@@ -52,11 +54,19 @@ class Demos:
 
     def __post_init__(self) -> None:
         n = len(self.action)
-        for name in ("rgbd", "state", "episode_start"):
-            if len(getattr(self, name)) != n:
-                raise ValueError(f"Demos.{name}: {len(getattr(self, name))} rows, expected {n} (one per action)")
+        for name, a in [*((f"obs[{k!r}]", v) for k, v in self.obs.items()), ("episode_start", self.episode_start)]:
+            if len(a) != n:
+                raise ValueError(f"Demos.{name}: {len(a)} rows, expected {n} (one per action)")
         if n and not bool(self.episode_start[0]):
             raise ValueError("Demos.episode_start: the first step must start an episode")
+
+    @property
+    def rgbd(self) -> np.ndarray:
+        return self.obs["rgbd"]
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.obs["state"]
 
     def __len__(self) -> int:
         return int(len(self.action))
@@ -71,22 +81,26 @@ class Demos:
         sl = self.episode_slices()
         rows = np.concatenate([np.arange(sl[i].start, sl[i].stop) for i in episodes]) if len(episodes) \
             else np.zeros(0, np.int64)
-        return Demos(self.rgbd[rows], self.state[rows], self.action[rows], self.episode_start[rows],
+        return Demos({k: v[rows] for k, v in self.obs.items()}, self.action[rows], self.episode_start[rows],
                      [self.episodes[i] for i in episodes], dict(self.meta))
 
-    def action_counts(self) -> dict[str, int]:
-        """How often the expert took each policy action."""
-        c = np.bincount(self.action, minlength=len(ACTIONS))
-        return {ACTIONS[i].name.lower(): int(c[i]) for i in range(len(ACTIONS))}
+    def action_counts(self, names: Sequence[str] | None = None) -> dict[str, int]:
+        """How often the expert took each action (named by ``names``, default the policy's four)."""
+        names = list(names) if names is not None else [a.name.lower() for a in ACTIONS]
+        c = np.bincount(self.action, minlength=len(names))
+        return {names[i]: int(c[i]) for i in range(len(names)) if c[i] or len(names) <= 8}
+
+    def nbytes(self) -> int:
+        return int(sum(v.nbytes for v in self.obs.values()))
 
     def save(self, path: str | Path) -> Path:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
         tmp = p.with_name(p.name + ".tmp.npz")
-        np.savez_compressed(tmp, rgbd=self.rgbd, state=self.state, action=self.action,
+        table = {"episodes": self.episodes, "meta": self.meta, "obs_keys": sorted(self.obs)}
+        np.savez_compressed(tmp, **{f"obs_{k}": v for k, v in self.obs.items()}, action=self.action,
                             episode_start=self.episode_start,
-                            table=np.frombuffer(json.dumps({"episodes": self.episodes, "meta": self.meta}).encode(),
-                                                dtype=np.uint8))
+                            table=np.frombuffer(json.dumps(table).encode(), dtype=np.uint8))
         tmp.replace(p)  # a recording is whole or absent
         return p
 
@@ -96,7 +110,9 @@ class Demos:
         try:
             with np.load(p) as z:
                 table = json.loads(bytes(z["table"]).decode())
-                return cls(z["rgbd"], z["state"], z["action"].astype(np.int64), z["episode_start"].astype(bool),
+                keys = table.get("obs_keys")
+                obs = {k: z[f"obs_{k}"] for k in keys} if keys is not None else {"rgbd": z["rgbd"], "state": z["state"]}
+                return cls(obs, z["action"].astype(np.int64), z["episode_start"].astype(bool),
                            list(table["episodes"]), dict(table["meta"]))
         except (OSError, KeyError, ValueError) as e:
             raise ValueError(f"{p}: not a demonstrations file of revolt.rl.demos ({type(e).__name__}: {e})") from None
@@ -180,7 +196,8 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
             "obs": {"width": spec.width, "height": spec.height, "max_depth_m": spec.max_depth_m,
                     "gps_scale_m": spec.gps_scale_m},
             "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
-    return Demos(np.asarray(rgbd, np.uint8).reshape(-1, H, W, 4), np.asarray(state, np.float32).reshape(len(act), -1),
+    return Demos({"rgbd": np.asarray(rgbd, np.uint8).reshape(-1, H, W, 4),
+                  "state": np.asarray(state, np.float32).reshape(len(act), -1)},
                  np.asarray(act, np.int64), np.asarray(start, bool), table, meta)
 
 
@@ -208,7 +225,7 @@ def summary(d: Demos) -> dict[str, Any]:
     succ = [e["success"] for e in d.episodes]
     return {"episodes": len(d.episodes), "steps": len(d), "success_rate": round(float(np.mean(succ)), 4) if succ else None,
             "mean_steps": round(len(d) / max(len(d.episodes), 1), 1), "actions": d.action_counts(),
-            "mb": round((d.rgbd.nbytes + d.state.nbytes) / 2**20, 1),
+            "mb": round(d.nbytes() / 2**20, 1),
             "record_cpu_s": d.meta.get("cpu_s"), "steps_per_cpu_s": round(len(d) / d.meta["cpu_s"], 1)
             if d.meta.get("cpu_s") else None}
 

@@ -41,6 +41,8 @@ log = logging.getLogger(__name__)
 
 #: File name of the final goal policy in the run directory.
 FINAL_NAME = "semexp_goal_policy.zip"
+#: File name of the goal policy cloned from the teacher (``semexp.bc``), before RL.
+BC_NAME = "semexp_bc_policy.zip"
 
 
 class SemExpGoalEnv(gym.Env):
@@ -135,10 +137,12 @@ class SemExpGoalEnv(gym.Env):
 
 
 def _validate(rl: dict[str, Any]) -> None:
+    bc = int((rl.get("bc") or {}).get("epochs", 0) or 0)
     for key in ("steps", "n_envs", "n_steps", "batch_size", "n_epochs"):
         v = rl.get(key)
-        if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
-            raise ConfigError("must be an integer > 0", field=f"semexp.{key}", value=v)
+        lo = 0 if key == "steps" and bc > 0 else 1  # steps 0: the teacher's goals cloned, no RL
+        if not isinstance(v, int) or isinstance(v, bool) or v < lo:
+            raise ConfigError(f"must be an integer >= {lo}", field=f"semexp.{key}", value=v)
     if not float(rl.get("lr", 0)) > 0:
         raise ConfigError("must be > 0", field="semexp.lr", value=rl.get("lr"))
     if (rl["n_steps"] * rl["n_envs"]) % rl["batch_size"]:
@@ -178,6 +182,103 @@ def make_vec_env(rl: dict[str, Any], n_envs: int | None = None) -> Any:
     return vec_env_of(fns, str(rl.get("vec_env", "dummy")), "semexp.vec_env")
 
 
+def goal_action(spec: Any, point: np.ndarray, center: np.ndarray) -> int:
+    """The goal action whose cell holds ``point`` (the inverse of :meth:`MapSpec.goal_point` around
+    ``center``); a point outside the window is moved along the ray from ``center`` onto its edge."""
+    off = np.asarray(point, dtype=np.float64)[:2] - np.asarray(center, dtype=np.float64)[:2]
+    half = 0.5 * spec.window_m
+    m = float(np.max(np.abs(off)))
+    if m >= half:
+        off = off * ((half * (1.0 - 1e-6)) / m)
+    G = spec.goal_grid
+    j = int(np.clip(np.floor((off[0] / spec.window_m + 0.5) * G), 0, G - 1))
+    i = int(np.clip(np.floor((off[1] / spec.window_m + 0.5) * G), 0, G - 1))
+    return i * G + j
+
+
+def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0) -> Any:
+    """Goal decisions of the frontier teacher in :class:`SemExpGoalEnv`: at every decision the
+    frontier baseline's choice (``agent=frontier``'s cost, its own weights, on the same map and
+    core) becomes the goal cell holding it, and the env goes on with that goal. Returns a
+    :class:`revolt.rl.demos.Demos` of ``map``/``state`` observations and goal actions."""
+    from revolt.agents.exploration import FrontierExploration
+    from revolt.eval.pool import compose_eval
+    from revolt.rl.demos import Demos
+
+    a = compose_eval(["agent=frontier"])["agent"]
+    env_kwargs, agent_kwargs, map_kwargs, reward = specs_from_config(rl)
+    genv = SemExpGoalEnv(env_kwargs, agent_kwargs, map_kwargs, reward)
+    teacher = FrontierExploration(float(a["size_weight"]), float(a["size_cap_m"]), float(a["turn_weight_m"]))
+    teacher.bind(genv.agent.core)
+    obs_rows: dict[str, list[np.ndarray]] = {"map": [], "state": []}
+    act: list[int] = []
+    start: list[bool] = []
+    table: list[dict[str, Any]] = []
+    center = (genv.spec.goal_grid // 2) * genv.spec.goal_grid + genv.spec.goal_grid // 2
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        for k in range(int(episodes)):
+            obs, info = genv.reset(seed=int(seed) + k)
+            first, n, done = len(act), 0, False
+            while not done:
+                pose = genv._pose
+                point, _ = teacher.choose(pose, genv.agent.core.distance_field(pose))
+                g = goal_action(genv.spec, point, pose.xy) if point is not None else center
+                for key in obs_rows:
+                    obs_rows[key].append(np.asarray(obs[key]))
+                act.append(g)
+                start.append(n == 0)
+                obs, _, terminated, truncated, info = genv.step(g)
+                n += 1
+                done = bool(terminated or truncated)
+            table.append({"id": str(genv.env.episode.episode_id) if genv.env.episode else "", "first": first,
+                          "decisions": n, "success": bool(info.get("success")), "spl": round(float(info.get("spl", 0.0)), 4)})
+            log.info("semexp teacher: episode %d/%d: %d decisions, success %s", k + 1, episodes, n, info.get("success"))
+    finally:
+        genv.env.close()
+    meta = {"teacher": "agent=frontier", "episodes": int(episodes), "seed": int(seed),
+            "map": {"cells": genv.spec.cells, "cell_m": genv.spec.cell_m, "goal_grid": genv.spec.goal_grid},
+            "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
+    return Demos({k: np.asarray(v) for k, v in obs_rows.items()}, np.asarray(act, np.int64), np.asarray(start, bool),
+                 table, meta)
+
+
+def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
+    """The goal policy cloned from the frontier teacher's goals (``semexp.bc``): record (cached under
+    ``<cache_dir>/demos/``) or load ``semexp.bc.demos.path``, clone, write ``semexp_bc_policy.zip``."""
+    import hashlib
+    import json
+
+    from revolt.rl.bc import behaviour_clone
+    from revolt.rl.demos import Demos
+
+    bc = dict(rl.get("bc") or {})
+    d = dict(bc.get("demos") or {})
+    if d.get("path"):
+        path = Path(str(d["path"]))
+    else:
+        req = {k: rl.get(k) for k in ("env", "agent", "map")}
+        req.update(episodes=int(d.get("episodes", 100)), seed=int(d.get("seed", 0)), teacher="frontier", version=1)
+        key = hashlib.sha256(json.dumps(req, sort_keys=True, default=str).encode()).hexdigest()[:16]
+        path = Path(str(bc.get("cache_dir") or "~/.cache/revolt/cache")).expanduser() / "demos" / f"semexp_{key}.npz"
+        if not path.is_file() or d.get("force"):
+            record_teacher(rl, int(d.get("episodes", 100)), int(d.get("seed", 0))).save(path)
+    demos = Demos.load(path)
+    if demos.meta.get("map") != {"cells": model.revolt_semexp["cells"], "cell_m": model.revolt_semexp["cell_m"],
+                                 "goal_grid": model.revolt_semexp["goal_grid"]}:
+        raise ConfigError(f"teacher decisions recorded with map {demos.meta.get('map')}, the policy has "
+                          f"{model.revolt_semexp}", field="semexp.bc.demos.path", value=str(path))
+    res = behaviour_clone(model.policy, demos, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 3e-4)),
+                          batch_episodes=int(bc.get("batch_episodes", 8)), val_episodes=int(bc.get("val_episodes", 8)),
+                          balance=float(bc.get("balance", 0.0)), seed=int(rl.get("seed", 0)),
+                          max_minutes=check_max_minutes(bc, "semexp.bc"))
+    model.save(str(out / BC_NAME))
+    succ = [e["success"] for e in demos.episodes]
+    return {**{k: v for k, v in res.items() if k != "curve"}, "curve": res["curve"], "demos": str(path),
+            "teacher_episodes": len(demos.episodes), "teacher_decisions": len(demos),
+            "teacher_success_rate": round(float(np.mean(succ)), 4) if succ else None, "checkpoint": str(out / BC_NAME)}
+
+
 def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:
     """A new goal policy (PPO ``MultiInputPolicy``) or, with ``resume``, the saved one on ``env``."""
     _require_sb3()
@@ -203,6 +304,8 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
     env = make_vec_env(rl)
     try:
         model = build_model(rl, env, out)
+        bc = pretrain(rl, model, out) if int((rl.get("bc") or {}).get("epochs", 0) or 0) > 0 and not rl.get("resume") \
+            else None
         start = int(model.num_timesteps)
         every = int(rl.get("checkpoint_every", 0) or 0)
         curve = curve_callback(out / "curve.csv", check_max_minutes(rl, "semexp"), low_steps_of=env)
@@ -211,14 +314,16 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="semexp"))
         low0 = int(sum(env.get_attr("low_steps")))
         t0, c0 = time.perf_counter(), time.process_time()
-        model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
-                    tb_log_name="semexp", progress_bar=False)
+        if int(rl["steps"]) > 0:
+            model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
+                        tb_log_name="semexp", progress_bar=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start
         low = int(sum(env.get_attr("low_steps"))) - low0
         metrics = {
-            "task": "semexp", "decisions_trained": done, "stopped_at_max_minutes": bool(curve.stopped_early), "total_decisions": int(model.num_timesteps),
+            "task": "semexp", "decisions_trained": done, "stopped_at_max_minutes": bool(getattr(curve, "stopped_early", False)),
+            "total_decisions": int(model.num_timesteps), "bc": bc,
             "env_steps": low, "n_envs": env.num_envs, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
             "decisions_per_s": round(done / max(wall, 1e-9), 2), "env_steps_per_s": round(low / max(wall, 1e-9), 1),
             **buffer_stats(model, "ep_decisions_mean", 2),
@@ -231,8 +336,12 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
 
 def run_from_config(cfg: DictConfig) -> dict[str, Any]:
     rl = OmegaConf.to_container(cfg.semexp, resolve=True)
+    assert isinstance(rl, dict)
     out = cfg.get("paths", {}).get("output_dir") if cfg.get("paths") else None
-    return train_semexp(rl, out or os.getcwd())  # type: ignore[arg-type]
+    cache = cfg.get("paths", {}).get("cache_dir") if cfg.get("paths") else None
+    if isinstance(rl.get("bc"), dict) and not rl["bc"].get("cache_dir") and cache:
+        rl["bc"]["cache_dir"] = str(cache)
+    return train_semexp(rl, out or os.getcwd())
 
 
 def throughput(decisions: int = 24, seed: int = 0, **env_overrides: Any) -> dict[str, Any]:

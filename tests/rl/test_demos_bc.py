@@ -106,7 +106,8 @@ def _memory_demos(n_eps: int, length: int, seed: int) -> Demos:
             state.append(s)
             act.append(ACTIONS.index(Action.TURN_LEFT) if cue else ACTIONS.index(Action.TURN_RIGHT))
             start.append(t == 0)
-    return Demos(np.array(rgbd), np.array(state), np.array(act), np.array(start), [{} for _ in range(n_eps)], {})
+    return Demos({"rgbd": np.array(rgbd), "state": np.array(state)}, np.array(act), np.array(start),
+                 [{} for _ in range(n_eps)], {})
 
 
 @pytest.mark.parametrize("algo", ["recurrent_ppo", "ppo"])
@@ -183,3 +184,46 @@ def test_critic_warm_up_leaves_the_cloned_actor_as_it_is_then_ppo_fine_tunes_it(
                                             "demos": {"path": str(path)}}), tmp_path / "run")
     assert m["total_steps"] == 64 and m["bc"]["epochs_run"] == 1
     assert (tmp_path / "run" / BC_NAME).is_file() and (tmp_path / "run" / FINAL_NAME).is_file()
+
+
+def test_the_teachers_goal_cell_inverts_goal_point_and_clips_along_the_ray():
+    from revolt.agents.semexp import MapSpec
+    from revolt.rl.semexp import goal_action
+
+    spec = MapSpec(cells=48, cell_m=0.25, goal_grid=8)
+    c = np.array([3.0, -2.0])
+    for a in range(spec.n_actions):  # every cell's centre maps back to that cell
+        assert goal_action(spec, spec.goal_point(a, c), c) == a
+    # a point far outside the window, straight east: the east edge cell of the middle rows
+    a = goal_action(spec, c + [100.0, 0.0], c)
+    i, j = divmod(a, 8)
+    assert j == 7 and i == 4
+    a = goal_action(spec, c + [-50.0, -50.0], c)  # far south-west: the corner cell
+    assert a == 0
+
+
+def test_semexp_goal_policy_cloned_from_the_frontier_teacher_is_what_agent_semexp_loads(tmp_path):
+    from omegaconf import OmegaConf
+
+    from revolt.agents.semexp import load_goal_policy
+    from revolt.rl.semexp import BC_NAME as SX_BC
+    from revolt.rl.semexp import train_semexp
+
+    rl = OmegaConf.to_container(OmegaConf.load("revolt/conf/rl/semexp.yaml"))
+    rl.update(steps=0, tensorboard=False, checkpoint_every=0, device="cpu")
+    rl["map"].update(cells=36, goal_grid=4)
+    rl["env"].update(grammar="default", houses=2, n_rooms=3, max_steps=80, max_geodesic_m=8.0,
+                     simulator={"width": 64, "height": 48})
+    rl["bc"].update(epochs=2, val_episodes=1, cache_dir=str(tmp_path / "cache"))
+    rl["bc"]["demos"].update(episodes=3)
+    m = train_semexp(rl, tmp_path / "run")
+    bc = m["bc"]
+    assert m["decisions_trained"] == 0 and bc["teacher_episodes"] == 3 and bc["teacher_decisions"] >= 3
+    assert bc["epochs_run"] == 2 and bc["recurrent"] is False and bc["nll_uniform"] == pytest.approx(np.log(16), abs=1e-4)
+    from revolt.rl.demos import Demos
+
+    d = Demos.load(bc["demos"])
+    assert set(d.obs) == {"map", "state"} and d.obs["map"].shape[1:] == (len(d.obs["map"][0]), 36, 36)
+    assert d.action.max() < 16 and len(d.episodes) == 3
+    model, spec = load_goal_policy(tmp_path / "run" / SX_BC)  # what agent=semexp agent.checkpoint=... loads
+    assert spec.goal_grid == 4 and spec.cells == 36 and model.action_space.n == 16

@@ -50,3 +50,16 @@ reward:                     # summed over a decision's low-level steps
   success: 2.5              # success bonus
   slack: -0.01              # per low-level step
   distance_weight: 1.0      # x decrease of the geodesic distance to the nearest view point
+bc:                         # the goal policy cloned from the frontier teacher's goals before RL (revolt/rl/semexp.py; epochs 0 = none)
+  epochs: 0                 # passes over the teacher's decisions (the epoch with the lowest held-out NLL is kept)
+  lr: 3.0e-4                # Adam learning rate (the actor only)
+  batch_episodes: 8         # episodes of decisions per batch
+  val_episodes: 8           # episodes held out to choose the epoch
+  balance: 0.0              # goal-cell weights (n / (K n_a))^balance (0: plain NLL)
+  max_minutes: null         # stop cloning after this much wall time
+  cache_dir: null           # where teacher decisions are cached (null: paths.cache_dir)
+  demos:
+    path: null              # a recorded .npz of teacher decisions (null: record, or the cached recording of semexp.env/agent/map + the keys below)
+    episodes: 100           # teacher episodes recorded in semexp.env's houses
+    seed: 0                 # episode k is drawn with reset(seed=seed + k)
+    force: false            # record again even if cached
