@@ -148,7 +148,7 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
                           field="simulator.type", value=cfg["simulator"].get("type"))
     kw = dict(env_kwargs)
     sim_cfg.update({k: v for k, v in dict(kw.pop("simulator", None) or {}).items() if k != "type"})
-    kw.pop("distance", None)  # the shaping distance does not matter to a recording
+    kw["distance"] = "field"  # a recording needs no shaping reward: the cheap lookup, not a geodesic per step
     env = ProcHouseEnv(simulator=sim_cfg, max_steps=int(max_steps), **kw)
     agent = build_agent(cfg)
     oracle = wants_oracle(cfg)
