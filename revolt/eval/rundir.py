@@ -206,6 +206,7 @@ FAULTS: dict[int, tuple[str, str]] = {
     errno.EACCES: ("permission denied", "make it writable (or give another hydra.run.dir to start afresh)"),
     errno.EPERM: ("operation not permitted", "make it writable (or give another hydra.run.dir to start afresh)"),
     errno.ENOENT: ("no such file or directory (removed while the run used it?)", "create it again"),
+    errno.ENOTDIR: ("not a directory (a part of the path is a file)", "give a directory there"),
 }
 
 

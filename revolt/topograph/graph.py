@@ -160,20 +160,21 @@ class TopoGraph:
     def cliques_moved(self) -> None:
         self._cgeom_version += 1
 
+    def _positions(self, node_type: NodeType, key: int, cache: tuple[int, list[int], np.ndarray] | None
+                   ) -> tuple[int, list[int], np.ndarray]:
+        """The ids and ``(n, 2)`` positions of one node type, recomputed when ``key`` (its geometry
+        version) moved on from ``cache``'s."""
+        if cache is None or cache[0] != key:
+            ids = list(self._by_type[node_type])
+            cache = (key, ids, np.array([self._nodes[i].position for i in ids]).reshape(-1, 2))
+        return cache
+
     def _vertex_array(self) -> tuple[list[int], np.ndarray]:
-        key = self._vgeom_version
-        if self._vpos_cache is None or self._vpos_cache[0] != key:
-            ids = list(self._by_type[NodeType.VERTEX])
-            pos = np.array([self._nodes[i].position for i in ids]).reshape(-1, 2)
-            self._vpos_cache = (key, ids, pos)
+        self._vpos_cache = self._positions(NodeType.VERTEX, self._vgeom_version, self._vpos_cache)
         return self._vpos_cache[1], self._vpos_cache[2]
 
     def _clique_array(self) -> tuple[list[int], np.ndarray]:
-        key = self._cgeom_version
-        if self._cpos_cache is None or self._cpos_cache[0] != key:
-            ids = list(self._by_type[NodeType.CLIQUE])
-            pos = np.array([self._nodes[i].position for i in ids]).reshape(-1, 2)
-            self._cpos_cache = (key, ids, pos)
+        self._cpos_cache = self._positions(NodeType.CLIQUE, self._cgeom_version, self._cpos_cache)
         return self._cpos_cache[1], self._cpos_cache[2]
 
     def edge_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -231,3 +231,23 @@ def test_sigterm_exits_at_once_keeps_the_records_and_the_resume_is_identical(tmp
     subprocess.run([sys.executable, str(script), str(tmp_path / "whole")], check=True, capture_output=True, timeout=600)
     recs = read_episodes(ep_file)
     assert len(recs) == 8 and without_timing(recs) == without_timing(read_episodes(tmp_path / "whole" / "episodes.jsonl"))
+
+
+def test_a_path_through_a_file_is_a_one_line_fault(tmp_path):
+    """A cache or run dir under a regular file (ENOTDIR: e.g. ``rl.bc.cache_dir`` set to a file's path)."""
+    import errno
+
+    from revolt.eval.rundir import environment_fault
+
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    try:
+        (f / "demos").mkdir(parents=True)
+    except OSError as e:
+        assert e.errno == errno.ENOTDIR
+        fault = environment_fault(e, f / "demos", "revolt-train task=ppo", data_dir=tmp_path)
+    else:  # pragma: no cover - every POSIX file system refuses it
+        pytest.fail("mkdir under a file succeeded")
+    assert fault is not None
+    line = str(fault)
+    assert "\n" not in line and "not a directory" in line and str(f / "demos") in line
