@@ -129,6 +129,10 @@ class FrontierExploration(ExplorationStrategy):
         return self.core.path_distance_at(self.core.goal) + self._penalty.get(position_key(self.core.goal), 0.0)
 
 
+#: the counters of :meth:`GraphExploration.episode_metrics` every episode starts with
+PICK_COUNTS = ("decisions", "picks_vertex", "picks_clique", "picks_object", "picks_black_ghost", "backtracks",
+               "repicks", "picked_arrivals", "fallbacks")
+
 #: how long :class:`GraphExploration` keeps a sub-goal (its ``commit``)
 COMMIT_MODES = ("reached", "frontier")
 
@@ -237,6 +241,8 @@ class GraphExploration(ExplorationStrategy):
         self._looks: list[np.ndarray] = []
         #: look-arounds made this episode
         self.looks = 0
+        self._picks: dict[str, float] = dict.fromkeys(PICK_COUNTS, 0.0)
+        self._picked: set[int] = set()
 
     # ------------------------------------------------------------------ choosing
     def _goal_point(self, node_id: int, pose: Pose2D) -> np.ndarray:
@@ -309,6 +315,7 @@ class GraphExploration(ExplorationStrategy):
             if cur is not None and (dec is None or not np.isfinite(dec.score) or dec.score < cur + self.switch_margin):
                 dec = Decision(follow, follow, cur)
         if dec is None:  # no sub-goal in the graph: the frontier choice, else a place to revisit
+            self._picks["fallbacks"] += 1
             point, cost = self.fallback.choose(pose, core.dist if fresh else None)
             dec = self._revisit(pose) if point is None else None
             if dec is None:
@@ -331,12 +338,45 @@ class GraphExploration(ExplorationStrategy):
             return core.goal, -self.goal_score
         self.goal_node, self.goal_score = node, score
         self.goal_level1 = int(dec.level1)
+        if follow is None or int(dec.level1) != follow:  # a continued sub-goal is no new pick
+            self._count_pick(dec)
         self.goal_is_ghost = self.graph.node(self.goal_level1).type is NodeType.BLACK_GHOST
         if not self.graph.valued and self.prior is not None:  # a reasoner that never reads ω (random)
             self.graph.refresh_values(self.prior, core.target)
         self.goal_omega = self.graph.omega(node) if self.graph.valued else None
         core.frontier_goals = [point]
         return point, -score
+
+    def _count_pick(self, dec: Decision) -> None:
+        """One new sub-goal for :meth:`episode_metrics`: its level-1 type, whether it turns back
+        (outside the current vertex's subtree), the arrivals it had, whether it was picked before."""
+        assert self.graph is not None
+        nd = self.graph.node(int(dec.level1))
+        p = self._picks
+        p["decisions"] += 1
+        p[f"picks_{nd.type.value}"] = p.get(f"picks_{nd.type.value}", 0.0) + 1
+        p["backtracks"] += bool(dec.backtrack)
+        p["picked_arrivals"] += nd.n
+        p["repicks"] += nd.id in self._picked
+        self._picked.add(nd.id)
+
+    def episode_metrics(self) -> dict[str, float]:
+        """The reasoner's branch statistics of the episode (docs/reasoner.md, "What the bonus
+        does"): ``decisions`` (new sub-goals the reasoner chose; a goal kept by the hysteresis is
+        none), ``picks_<type>`` of them by level-1 node type, ``backtracks`` (outside the subtree
+        of the agent's current vertex), ``repicks`` (a level-1 node picked again after another),
+        ``picked_arrivals`` (the arrivals ``n_i`` the picked nodes had, summed), ``fallbacks``
+        (no node left: the frontier choice or a revisit), ``looks``; and the tree's arrival
+        counts at the end: ``vertices``, ``vertex_arrivals`` (their ``n_i`` summed),
+        ``revisited_vertices`` (``n_i`` ≥ 2), ``max_vertex_arrivals``."""
+        out = dict(getattr(self, "_picks", dict.fromkeys(PICK_COUNTS, 0.0)))
+        out["looks"] = float(self.looks)
+        n = [nd.n for nd in self.graph if nd.type is NodeType.VERTEX] if self.graph is not None else []
+        out["vertices"] = float(len(n))
+        out["vertex_arrivals"] = float(sum(n))
+        out["revisited_vertices"] = float(sum(1 for k in n if k >= 2))
+        out["max_vertex_arrivals"] = float(max(n, default=0))
+        return out
 
     def _current_goal(self) -> tuple[int, bool, np.ndarray] | None:
         """``commit=frontier``: the sub-goal being driven to (level-1 node, whether it is a black

@@ -109,6 +109,11 @@ class ExplorationStrategy(ABC):
         """Add the strategy's state to the core's :meth:`NavigationCore.debug_state`."""
         return out
 
+    def episode_metrics(self) -> dict[str, float]:
+        """The strategy's statistics of the episode (:meth:`revolt.core.Agent.episode_metrics`);
+        default none."""
+        return {}
+
 
 class NavigationCore:
     """Target memory, approach and STOP, look-around, stuck watchdog and control (module
@@ -639,6 +644,9 @@ class CoreState:
 
     def debug_state(self) -> dict[str, Any]:
         return self.core.debug_state()
+
+    def episode_metrics(self) -> dict[str, float]:
+        return self.core.strategy.episode_metrics()
 
 
 def core_options(arguments: Mapping[str, Any]) -> dict[str, Any]:

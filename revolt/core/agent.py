@@ -32,3 +32,9 @@ class Agent(ABC):
     def debug_state(self) -> dict[str, Any]:
         """Optional state for visualisation (e.g. the topological graph); default none."""
         return {}
+
+    def episode_metrics(self) -> dict[str, float]:
+        """Optional statistics of the episode just run (numbers by name), written to its record
+        as ``agent_metrics`` and averaged by ``revolt-report``; the runner calls it after the
+        last step. Default: none."""
+        return {}

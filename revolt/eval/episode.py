@@ -257,6 +257,9 @@ class EpisodeRunner:
             sim_metrics = self.sim.episode_metrics()
             if sim_metrics:
                 rec["sim_metrics"] = dict(sim_metrics)
+            agent_metrics = self.agent.episode_metrics() if callable(getattr(self.agent, "episode_metrics", None)) else None
+            if agent_metrics:  # e.g. the reasoner's branch statistics (revolt.core.Agent.episode_metrics)
+                rec["agent_metrics"] = {str(k): float(v) for k, v in agent_metrics.items()}
         except Exception as e:  # noqa: BLE001 - an episode that breaks is recorded, the run goes on
             rec["error"] = f"{type(e).__name__}: {e}"
             rec["traceback"] = traceback.format_exc()

@@ -417,12 +417,42 @@ def markdown_tables(runs: Sequence[Run], ci: str = "t") -> str:
     extra += [f"{r['run']}: {r['invalid']} invalid episode(s) skipped (no goal of the category in the house)"
               for r in srows if r["invalid"]]
     lines += ["", failure_markdown(runs, ci)]
+    agent = agent_metrics_markdown(runs)
+    if agent:
+        lines += ["", agent]
     lines += ["", "## Per category", "", "| run | category " + head, "|---" + sep]
     lines += [_md_row(r, ["run", "category"]) for r in category_rows(runs, ci)]
     notes = extra + [n for r in runs for n in r.notes]
     if notes:
         lines += ["", "Notes:", ""] + [f"- {n}" for n in notes]
     return "\n".join(lines) + "\n"
+
+
+def agent_metric_means(records: Iterable[dict[str, Any]]) -> dict[str, tuple[float, float, float, int]]:
+    """Per ``agent_metrics`` key (:meth:`revolt.core.Agent.episode_metrics`): the mean over the
+    episodes that report it, its 95 % t-interval and the number of episodes; ``{}`` when none does."""
+    vals: dict[str, list[float]] = {}
+    for r in records:
+        for k, v in (r.get("agent_metrics") or {}).items():
+            if _finite(v):
+                vals.setdefault(str(k), []).append(float(v))
+    return {k: (float(np.mean(v)), *t_interval(v), len(v)) for k, v in sorted(vals.items())}
+
+
+def agent_metrics_markdown(runs: Sequence[Run]) -> str:
+    """The agents' own episode statistics (e.g. the reasoner's branch counts), means per episode
+    with 95 % t-intervals, one column per run; ``""`` when no run's records carry any."""
+    means = {r.name: agent_metric_means(r.records) for r in runs}
+    keys = sorted({k for m in means.values() for k in m})
+    if not keys:
+        return ""
+    names = [r.name for r in runs]
+    lines = ["## Agent statistics (mean per episode [95 % t-interval])", "",
+             "| statistic | " + " | ".join(names) + " |", "|---" + "|---:" * len(names) + "|"]
+    for k in keys:
+        cells = [_fmt(*means[n][k][:3], 1.0, 2) if k in means[n] else "–" for n in names]
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def _csv(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> str:

@@ -61,6 +61,23 @@ def test_explores_through_doors_with_the_topological_graph(sim):
     assert all(0 <= i < len(state["nodes"]) and 0 <= j < len(state["nodes"]) for i, j in state["edges"])
 
 
+def test_the_record_carries_the_reasoners_branch_counts(sim):
+    ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "r2")
+    ag = revolt_agent()
+    rec = EpisodeRunner(sim, ag, 0, "independent", EpisodeOptions()).run(ep, 0, False)
+    assert rec["error"] is None, rec["traceback"]
+    m = rec["agent_metrics"]
+    picks = sum(v for k, v in m.items() if k.startswith("picks_"))
+    assert m["decisions"] >= 1 and picks == m["decisions"]  # every new sub-goal has one level-1 type
+    assert m["picks_black_ghost"] == m["decisions"]  # the shipped agent's sub-goals: black ghosts only
+    assert 0 <= m["backtracks"] <= m["decisions"] and 0 <= m["repicks"] < m["decisions"]
+    g = ag.graph
+    n = [nd.n for nd in g if nd.type is NodeType.VERTEX]
+    assert m["vertices"] == len(n) == g.count(NodeType.VERTEX)
+    assert m["vertex_arrivals"] == sum(n) >= 1  # the birthplace counts one arrival
+    assert m["max_vertex_arrivals"] == max(n) and m["revisited_vertices"] == sum(k >= 2 for k in n)
+
+
 def test_continuous_mode_reuses_the_graph(sim):
     ep1 = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "c1")
     ag = revolt_agent()

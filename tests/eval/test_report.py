@@ -170,3 +170,25 @@ def test_paired_rows_are_per_episode_differences_on_common_episodes(tmp_path):
     assert paired_rows([base, new], baseline="new")[0]["run"] == "base"
     with pytest.raises(ValueError, match="no run named 'nope'"):
         paired_rows([base, new], baseline="nope")
+
+
+def test_agent_statistics_are_per_episode_means_of_the_records_that_carry_them(tmp_path: Path):
+    from revolt.eval.report import agent_metric_means
+
+    recs = [dict(r) for r in RECORDS]
+    for r, (dec, back) in zip(recs, [(4, 1), (6, 3), (2, 0), (8, 2)]):
+        r["agent_metrics"] = {"decisions": dec, "backtracks": back}
+    recs[4]["agent_metrics"] = {"decisions": float("nan")}  # not finite: left out
+    means = agent_metric_means(recs)
+    assert set(means) == {"backtracks", "decisions"}
+    m, lo, hi, n = means["decisions"]
+    assert (m, n) == (pytest.approx(5.0), 4)
+    assert (lo, hi) == pytest.approx(t_interval([4, 6, 2, 8]))
+    assert means["backtracks"][0] == pytest.approx(1.5)
+    _write_run(tmp_path / "run", recs)
+    md = build_report([tmp_path / "run"])["markdown"]
+    assert "## Agent statistics" in md
+    lo, hi = t_interval([4, 6, 2, 8])
+    assert f"| decisions | 5.00 [{lo:.2f}, {hi:.2f}] |" in md
+    _write_run(tmp_path / "plain", RECORDS)  # records without agent statistics: no such section
+    assert "Agent statistics" not in build_report([tmp_path / "plain"])["markdown"]
