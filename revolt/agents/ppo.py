@@ -25,7 +25,8 @@ import numpy as np
 from revolt.core import Agent
 from revolt.priors.checkpoint import CheckpointError
 from revolt.registries import AGENTS
-from revolt.types import OBJECTNAV_CATEGORIES, AgentContext, Observations
+from revolt.errors import ConfigError
+from revolt.types import OBJECTNAV_CATEGORIES, Action, AgentContext, Observations
 
 
 #: The shipped policy (package asset), used when ``agent.checkpoint`` is null.
@@ -115,14 +116,24 @@ class PPOAgent(Agent):
         deterministic: take the most probable action (else sample from the policy).
         device: torch device of the policy.
         seed: seed of the sampling (the runner reseeds it per episode).
+        stop_threshold: ``None``: the policy's own choice. A number in (0, 1]: STOP exactly
+            when the policy's P(STOP) is at least this; otherwise the most probable (or, not
+            ``deterministic``, a sampled) move among the other actions. A cloned policy puts
+            its mass on STOP rarely (a few expert STOPs among thousands of moves), so its
+            argmax almost never stops and its samples stop too early; the threshold is chosen
+            on val (docs/learned.md).
     """
 
     def __init__(self, checkpoint: str | None = None, deterministic: bool = True, device: str = "cpu",
-                 seed: int = 0) -> None:
+                 seed: int = 0, stop_threshold: float | None = None) -> None:
+        if stop_threshold is not None and not 0.0 < float(stop_threshold) <= 1.0:
+            raise ConfigError("must be in (0, 1] or null", field="agent.stop_threshold", value=stop_threshold)
+        self.stop_threshold = None if stop_threshold is None else float(stop_threshold)
         self.checkpoint = checkpoint
         self.deterministic = bool(deterministic)
         self.device = str(device)
         self._seed = int(seed)
+        self._rng = np.random.default_rng(self._seed)
         self.model: Any = None
         self.spec: Any = None
         self.context: AgentContext | None = None
@@ -130,6 +141,7 @@ class PPOAgent(Agent):
 
     def seed(self, seed: int) -> None:
         self._seed = int(seed)
+        self._rng = np.random.default_rng(self._seed)
         if self.model is not None:
             self.model.set_random_seed(self._seed)
 
@@ -161,6 +173,8 @@ class PPOAgent(Agent):
         if compass.shape == (1,) and np.isfinite(compass).all():
             self._compass = compass
         x = policy_observation({**obs, "gps": self._gps, "compass": self._compass}, self.context.target, self.spec)
+        if self.stop_threshold is not None:
+            return int(ACTIONS[self._thresholded(self._probs(x))])
         if self.recurrent:  # the LSTM state is carried from step to step, zero at the episode's start
             a, self._state = self.model.predict(x, state=self._state, episode_start=np.array([self._start]),
                                                 deterministic=self.deterministic)
@@ -168,6 +182,41 @@ class PPOAgent(Agent):
         else:
             a, _ = self.model.predict(x, deterministic=self.deterministic)
         return int(ACTIONS[int(np.asarray(a).reshape(-1)[0])])
+
+    def _probs(self, x: dict[str, np.ndarray]) -> np.ndarray:
+        """The policy's action probabilities for one observation (the LSTM state carried on)."""
+        import torch as th
+
+        policy = self.model.policy
+        policy.set_training_mode(False)
+        obs, _ = policy.obs_to_tensor(x)
+        with th.no_grad():
+            if self.recurrent:
+                if self._state is None:
+                    z = np.zeros(policy.lstm_hidden_state_shape, np.float32)
+                    self._state = (z, z)
+                h, c = (th.as_tensor(s, dtype=th.float32, device=policy.device) for s in self._state)
+                start = th.as_tensor(np.array([self._start], np.float32), device=policy.device)
+                dist, (h, c) = policy.get_distribution(obs, (h, c), start)
+                self._state = (h.cpu().numpy(), c.cpu().numpy())
+                self._start = False
+            else:
+                dist = policy.get_distribution(obs)
+            return dist.distribution.probs.cpu().numpy().reshape(-1).astype(np.float64)
+
+    def _thresholded(self, p: np.ndarray) -> int:
+        """``stop_threshold``'s rule on the probabilities ``p`` (policy action indices)."""
+        from revolt.rl.env import ACTIONS
+
+        stop = ACTIONS.index(Action.STOP)
+        assert self.stop_threshold is not None
+        if p[stop] >= self.stop_threshold:
+            return stop
+        q = p.copy()
+        q[stop] = 0.0
+        if self.deterministic or q.sum() <= 0:
+            return int(np.argmax(q))
+        return int(self._rng.choice(len(q), p=q / q.sum()))
 
     def debug_state(self) -> dict[str, Any]:
         return {"checkpoint": str(self.checkpoint or shipped_checkpoint()), "deterministic": self.deterministic,

@@ -178,3 +178,58 @@ def test_rl_benchmark_reports_rollout_and_training_rates_for_1_and_2_envs():
         r = out[f"n_envs_{n}"]
         assert r["train_steps"] >= 32 and r["rollout_steps"] == 32
         assert r["rollout_steps_per_s_cpu"] > 0 and r["train_steps_per_s_cpu"] > 0
+
+
+def _episode_observations(n: int):
+    env = ProcHouseEnv(**ENV)
+    obs, info = env.reset(seed=5)
+    out = [obs]
+    for a in [int(Action.TURN_LEFT), int(Action.MOVE_FORWARD)] * (n // 2):
+        obs, *_ = env.step(a)
+        out.append(obs)
+    cam = env.sim.camera
+    env.close()
+    return out, info["object_category"], cam
+
+
+def test_stop_threshold_reads_the_policys_own_probabilities_with_its_lstm_state():
+    """The shipped (recurrent) policy: its probabilities, carried step by step, give the same
+    argmax as SB3's own predict over a whole sequence; the threshold rule STOPs exactly when
+    P(STOP) reaches it and otherwise takes the best move."""
+    observations, target, cam = _episode_observations(12)
+    own = PPOAgent()
+    thr = PPOAgent(stop_threshold=0.5)
+    assert own.recurrent and thr.recurrent
+    for ag in (own, thr):
+        ag.reset(AgentContext(target=target, camera=cam))
+    from revolt.rl.env import policy_observation
+
+    for obs in observations:
+        expected = own.act(obs)
+        x = policy_observation(obs, target, thr.spec)
+        p = thr._probs(x)  # advances thr's LSTM state by one step, as act() would
+        assert p.shape == (len(ACTIONS),) and p.sum() == pytest.approx(1.0, abs=1e-5)
+        assert int(ACTIONS[int(np.argmax(p))]) == expected
+        stop = ACTIONS.index(Action.STOP)
+        rule = thr._thresholded(p)
+        if p[stop] >= 0.5:
+            assert rule == stop
+        else:
+            q = p.copy()
+            q[stop] = -1
+            assert rule == int(np.argmax(q)) and rule != stop
+    # the rule on hand-made probabilities
+    thr.stop_threshold = 0.2
+    stop = ACTIONS.index(Action.STOP)
+    p = np.zeros(len(ACTIONS))
+    p[stop], p[(stop + 1) % len(p)], p[(stop + 2) % len(p)] = 0.19, 0.3, 0.51
+    assert thr._thresholded(p) == (stop + 2) % len(p)
+    p[stop], p[(stop + 2) % len(p)] = 0.2, 0.5
+    assert thr._thresholded(p) == stop
+
+
+def test_a_stop_threshold_outside_0_1_is_a_config_error():
+    with pytest.raises(ConfigError, match="agent.stop_threshold"):
+        PPOAgent(stop_threshold=1.5)
+    with pytest.raises(ConfigError, match="agent.stop_threshold"):
+        PPOAgent(stop_threshold=0.0)

@@ -6,3 +6,5 @@ type: ppo
 checkpoint: null            # the .zip of revolt-train task=ppo; null = the shipped one (revolt/assets/ppo/, loaded when the agent is built)
 deterministic: true         # most probable action (false: sample the policy)
 device: cpu                 # torch device of the policy
+stop_threshold: null        # null: the policy's own STOP; p in (0, 1]: STOP exactly when P(STOP) >= p, else the best move
+                            # (a clone rarely puts its argmax on STOP; chosen on val: docs/learned.md)
