@@ -196,19 +196,35 @@ def goal_action(spec: Any, point: np.ndarray, center: np.ndarray) -> int:
     return i * G + j
 
 
-def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0) -> Any:
-    """Goal decisions of the frontier teacher in :class:`SemExpGoalEnv`: at every decision the
-    frontier baseline's choice (``agent=frontier``'s cost, its own weights, on the same map and
-    core) becomes the goal cell holding it, and the env goes on with that goal. Returns a
-    :class:`revolt.rl.demos.Demos` of ``map``/``state`` observations and goal actions."""
-    from revolt.agents.exploration import FrontierExploration
+#: the teachers of ``semexp.bc.demos.teacher``: agents whose exploration is a frontier choice
+TEACHERS = ("frontier", "room_oracle", "subtree_oracle", "category_oracle")
+
+
+def _teacher_strategy(name: str) -> Any:
+    """The exploration strategy of ``agent=<name>`` (its frontier cost, and for a ceiling agent its
+    ground-truth value), built from the agent's own config."""
+    from revolt.agents.base import build_agent
     from revolt.eval.pool import compose_eval
+
+    if name not in TEACHERS:
+        raise ConfigError(f"must be one of {', '.join(TEACHERS)}", field="semexp.bc.demos.teacher", value=name)
+    return build_agent(compose_eval([f"agent={name}"])).exploration
+
+
+def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_name: str = "frontier") -> Any:
+    """Goal decisions of a teacher in :class:`SemExpGoalEnv`: at every decision the teacher's
+    frontier choice (``agent=<teacher_name>``'s cost with its own weights, and for a ceiling agent
+    its ground-truth value; on the same map and core) becomes the goal cell holding it, and the env
+    goes on with that goal. A ceiling teacher sees the house's ground truth (``AgentContext.oracle``);
+    the policy cloned from it sees only the map (the imitation gap). Returns a
+    :class:`revolt.rl.demos.Demos` of ``map``/``state`` observations and goal actions."""
+    from revolt.eval.episode import agent_context
     from revolt.rl.demos import Demos
 
-    a = compose_eval(["agent=frontier"])["agent"]
     env_kwargs, agent_kwargs, map_kwargs, reward = specs_from_config(rl)
+    teacher = _teacher_strategy(str(teacher_name))
+    oracle = bool(getattr(getattr(teacher, "provider", None), "uses_oracle", False))
     genv = SemExpGoalEnv(env_kwargs, agent_kwargs, map_kwargs, reward)
-    teacher = FrontierExploration(float(a["size_weight"]), float(a["size_cap_m"]), float(a["turn_weight_m"]))
     teacher.bind(genv.agent.core)
     obs_rows: dict[str, list[np.ndarray]] = {"map": [], "state": []}
     act: list[int] = []
@@ -219,6 +235,8 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0) -> Any:
     try:
         for k in range(int(episodes)):
             obs, info = genv.reset(seed=int(seed) + k)
+            sim, ep = genv.env.sim, genv.env.episode
+            teacher.reset(agent_context(sim, ep, genv.env.success_distance_m, genv.env.max_steps, oracle), True)
             first, n, done = len(act), 0, False
             while not done:
                 pose = genv._pose
@@ -236,7 +254,7 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0) -> Any:
             log.info("semexp teacher: episode %d/%d: %d decisions, success %s", k + 1, episodes, n, info.get("success"))
     finally:
         genv.env.close()
-    meta = {"teacher": "agent=frontier", "episodes": int(episodes), "seed": int(seed),
+    meta = {"teacher": f"agent={teacher_name}", "episodes": int(episodes), "seed": int(seed),
             "map": {"cells": genv.spec.cells, "cell_m": genv.spec.cell_m, "goal_grid": genv.spec.goal_grid},
             "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
     return Demos({k: np.asarray(v) for k, v in obs_rows.items()}, np.asarray(act, np.int64), np.asarray(start, bool),
@@ -257,12 +275,15 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     if d.get("path"):
         path = Path(str(d["path"]))
     else:
+        teacher = str(d.get("teacher") or "frontier")
+        if teacher not in TEACHERS:
+            raise ConfigError(f"must be one of {', '.join(TEACHERS)}", field="semexp.bc.demos.teacher", value=teacher)
         req = {k: rl.get(k) for k in ("env", "agent", "map")}
-        req.update(episodes=int(d.get("episodes", 100)), seed=int(d.get("seed", 0)), teacher="frontier", version=1)
+        req.update(episodes=int(d.get("episodes", 100)), seed=int(d.get("seed", 0)), teacher=teacher, version=1)
         key = hashlib.sha256(json.dumps(req, sort_keys=True, default=str).encode()).hexdigest()[:16]
         path = Path(str(bc.get("cache_dir") or "~/.cache/revolt/cache")).expanduser() / "demos" / f"semexp_{key}.npz"
         if not path.is_file() or d.get("force"):
-            record_teacher(rl, int(d.get("episodes", 100)), int(d.get("seed", 0))).save(path)
+            record_teacher(rl, int(d.get("episodes", 100)), int(d.get("seed", 0)), teacher).save(path)
     demos = Demos.load(path)
     if demos.meta.get("map") != {"cells": model.revolt_semexp["cells"], "cell_m": model.revolt_semexp["cell_m"],
                                  "goal_grid": model.revolt_semexp["goal_grid"]}:

@@ -227,3 +227,31 @@ def test_semexp_goal_policy_cloned_from_the_frontier_teacher_is_what_agent_semex
     assert d.action.max() < 16 and len(d.episodes) == 3
     model, spec = load_goal_policy(tmp_path / "run" / SX_BC)  # what agent=semexp agent.checkpoint=... loads
     assert spec.goal_grid == 4 and spec.cells == 36 and model.action_space.n == 16
+
+
+def test_a_ceiling_teacher_records_its_goals_with_the_ground_truth_it_needs(tmp_path):
+    from omegaconf import OmegaConf
+
+    from revolt.agents.exploration import FrontierExploration
+    from revolt.errors import ConfigError
+    from revolt.rl.semexp import _teacher_strategy, record_teacher
+
+    t = _teacher_strategy("room_oracle")
+    assert isinstance(t, FrontierExploration) and t.provider is not None and t.provider.uses_oracle
+    assert t.value_weight_m > 0
+    assert _teacher_strategy("frontier").provider is None
+    with pytest.raises(ConfigError, match="semexp.bc.demos.teacher"):
+        _teacher_strategy("semexp")
+    rl = OmegaConf.to_container(OmegaConf.load("revolt/conf/rl/semexp.yaml"))
+    rl["map"].update(cells=36, goal_grid=4)
+    rl["env"].update(grammar="default", houses=2, n_rooms=3, max_steps=80, max_geodesic_m=8.0,
+                     simulator={"width": 64, "height": 48})
+    d = record_teacher(rl, 2, seed=0, teacher_name="room_oracle")  # the oracle reset per episode: no error
+    assert d.meta["teacher"] == "agent=room_oracle" and len(d.episodes) == 2 and len(d) >= 2
+    assert d.action.min() >= 0 and d.action.max() < 16
+    with pytest.raises(ConfigError, match="semexp.bc.demos.teacher"):
+        from revolt.rl.semexp import pretrain
+
+        rl["bc"].update(epochs=1, cache_dir=str(tmp_path))
+        rl["bc"]["demos"].update(teacher="nobody")
+        pretrain(rl, None, tmp_path)

@@ -50,7 +50,7 @@ reward:                     # summed over a decision's low-level steps
   success: 2.5              # success bonus
   slack: -0.01              # per low-level step
   distance_weight: 1.0      # x decrease of the geodesic distance to the nearest view point
-bc:                         # the goal policy cloned from the frontier teacher's goals before RL (revolt/rl/semexp.py; epochs 0 = none)
+bc:                         # the goal policy cloned from a teacher's goals (demos.teacher) before RL (revolt/rl/semexp.py; epochs 0 = none)
   epochs: 0                 # passes over the teacher's decisions (the epoch with the lowest held-out NLL is kept)
   lr: 3.0e-4                # Adam learning rate (the actor only)
   batch_episodes: 8         # episodes of decisions per batch
@@ -61,5 +61,7 @@ bc:                         # the goal policy cloned from the frontier teacher's
   demos:
     path: null              # a recorded .npz of teacher decisions (null: record, or the cached recording of semexp.env/agent/map + the keys below)
     episodes: 100           # teacher episodes recorded in semexp.env's houses
+    teacher: frontier       # whose goals: frontier | room_oracle | subtree_oracle | category_oracle (a ceiling agent's
+                            # frontier choice with its ground-truth value; the clone sees only the map)
     seed: 0                 # episode k is drawn with reset(seed=seed + k)
     force: false            # record again even if cached
