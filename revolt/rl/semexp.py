@@ -232,6 +232,7 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
     table: list[dict[str, Any]] = []
     center = (genv.spec.goal_grid // 2) * genv.spec.goal_grid + genv.spec.goal_grid // 2
     t0, c0 = time.perf_counter(), time.process_time()
+    valued = changed = 0
     try:
         for k in range(int(episodes)):
             obs, info = genv.reset(seed=int(seed) + k)
@@ -240,7 +241,16 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
             first, n, done = len(act), 0, False
             while not done:
                 pose = genv._pose
-                point, _ = teacher.choose(pose, genv.agent.core.distance_field(pose))
+                teacher.observe(pose)  # a ground-truth value takes its episode frame -> world transform here
+                core = genv.agent.core
+                dist = core.distance_field(pose)
+                point, _ = teacher.choose(pose, dist)
+                if oracle:  # how often the ground truth moved the teacher off the plain frontier choice
+                    pts = core.frontier_points(pose, dist)
+                    if pts:
+                        base = np.array([teacher.cost(pose, f) for f in pts])
+                        valued += 1
+                        changed += int(np.argmin(base + teacher.penalties(pts)) != np.argmin(base))
                 g = goal_action(genv.spec, point, pose.xy) if point is not None else center
                 for key in obs_rows:
                     obs_rows[key].append(np.asarray(obs[key]))
@@ -257,6 +267,8 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
     meta = {"teacher": f"agent={teacher_name}", "episodes": int(episodes), "seed": int(seed),
             "map": {"cells": genv.spec.cells, "cell_m": genv.spec.cell_m, "goal_grid": genv.spec.goal_grid},
             "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
+    if oracle:  # decisions with frontiers, and those where the ground truth changed the choice
+        meta.update(valued_decisions=valued, changed_by_value=changed)
     return Demos({k: np.asarray(v) for k, v in obs_rows.items()}, np.asarray(act, np.int64), np.asarray(start, bool),
                  table, meta)
 
@@ -280,6 +292,8 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
             raise ConfigError(f"must be one of {', '.join(TEACHERS)}", field="semexp.bc.demos.teacher", value=teacher)
         req = {k: rl.get(k) for k in ("env", "agent", "map")}
         req.update(episodes=int(d.get("episodes", 100)), seed=int(d.get("seed", 0)), teacher=teacher, version=1)
+        if teacher != "frontier":  # version 2: a ceiling teacher's recording before its value was read was frontier's
+            req["version"] = 2
         key = hashlib.sha256(json.dumps(req, sort_keys=True, default=str).encode()).hexdigest()[:16]
         path = Path(str(bc.get("cache_dir") or "~/.cache/revolt/cache")).expanduser() / "demos" / f"semexp_{key}.npz"
         if not path.is_file() or d.get("force"):

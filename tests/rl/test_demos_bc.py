@@ -248,6 +248,10 @@ def test_a_ceiling_teacher_records_its_goals_with_the_ground_truth_it_needs(tmp_
                      simulator={"width": 64, "height": 48})
     d = record_teacher(rl, 2, seed=0, teacher_name="room_oracle")  # the oracle reset per episode: no error
     assert d.meta["teacher"] == "agent=room_oracle" and len(d.episodes) == 2 and len(d) >= 2
+    # the ground truth was read: some decisions went elsewhere than the plain frontier choice
+    assert 0 < d.meta["changed_by_value"] <= d.meta["valued_decisions"] <= len(d)
+    f = record_teacher(rl, 2, seed=0, teacher_name="frontier")
+    assert "changed_by_value" not in f.meta
     assert d.action.min() >= 0 and d.action.max() < 16
     with pytest.raises(ConfigError, match="semexp.bc.demos.teacher"):
         from revolt.rl.semexp import pretrain
