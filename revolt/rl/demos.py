@@ -84,6 +84,20 @@ class Demos:
         return Demos({k: v[rows] for k, v in self.obs.items()}, self.action[rows], self.episode_start[rows],
                      [self.episodes[i] for i in episodes], dict(self.meta))
 
+    @classmethod
+    def concat(cls, parts: Sequence[Demos]) -> Demos:
+        """One recording of ``parts``' episodes, in order (their observation keys must agree; the
+        meta is the first part's, with every part's under ``parts``)."""
+        if not parts:
+            raise ValueError("Demos.concat: nothing to join")
+        keys = sorted(parts[0].obs)
+        for d in parts[1:]:
+            if sorted(d.obs) != keys:
+                raise ValueError(f"Demos.concat: observation keys {sorted(d.obs)} against {keys}")
+        return cls({k: np.concatenate([d.obs[k] for d in parts]) for k in keys},
+                   np.concatenate([d.action for d in parts]), np.concatenate([d.episode_start for d in parts]),
+                   [e for d in parts for e in d.episodes], {**parts[0].meta, "parts": [d.meta for d in parts]})
+
     def action_counts(self, names: Sequence[str] | None = None) -> dict[str, int]:
         """How often the expert took each action (named by ``names``, default the policy's four)."""
         names = list(names) if names is not None else [a.name.lower() for a in ACTIONS]

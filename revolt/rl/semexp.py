@@ -211,13 +211,17 @@ def _teacher_strategy(name: str) -> Any:
     return build_agent(compose_eval([f"agent={name}"])).exploration
 
 
-def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_name: str = "frontier") -> Any:
+def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_name: str = "frontier",
+                   driver: Any = None, beta: float = 1.0) -> Any:
     """Goal decisions of a teacher in :class:`SemExpGoalEnv`: at every decision the teacher's
     frontier choice (``agent=<teacher_name>``'s cost with its own weights, and for a ceiling agent
     its ground-truth value; on the same map and core) becomes the goal cell holding it, and the env
     goes on with that goal. A ceiling teacher sees the house's ground truth (``AgentContext.oracle``);
-    the policy cloned from it sees only the map (the imitation gap). Returns a
-    :class:`revolt.rl.demos.Demos` of ``map``/``state`` observations and goal actions."""
+    the policy cloned from it sees only the map (the imitation gap). With a ``driver`` (a goal
+    policy with SB3's ``predict``: DAgger) the teacher still labels every decision, but the env goes
+    on with the driver's own goal, except with probability ``beta`` where it takes the teacher's: the
+    states are those the driver reaches. Returns a :class:`revolt.rl.demos.Demos` of ``map``/``state``
+    observations and goal actions."""
     from revolt.eval.episode import agent_context
     from revolt.rl.demos import Demos
 
@@ -233,6 +237,7 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
     center = (genv.spec.goal_grid // 2) * genv.spec.goal_grid + genv.spec.goal_grid // 2
     t0, c0 = time.perf_counter(), time.process_time()
     valued = changed = 0
+    rng = np.random.default_rng(int(seed))
     try:
         for k in range(int(episodes)):
             obs, info = genv.reset(seed=int(seed) + k)
@@ -256,7 +261,10 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
                     obs_rows[key].append(np.asarray(obs[key]))
                 act.append(g)
                 start.append(n == 0)
-                obs, _, terminated, truncated, info = genv.step(g)
+                go = g
+                if driver is not None and rng.random() >= beta:  # DAgger: the driver's own goal
+                    go = int(np.asarray(driver.predict(obs, deterministic=True)[0]).reshape(-1)[0])
+                obs, _, terminated, truncated, info = genv.step(go)
                 n += 1
                 done = bool(terminated or truncated)
             table.append({"id": str(genv.env.episode.episode_id) if genv.env.episode else "", "first": first,
@@ -267,6 +275,8 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
     meta = {"teacher": f"agent={teacher_name}", "episodes": int(episodes), "seed": int(seed),
             "map": {"cells": genv.spec.cells, "cell_m": genv.spec.cell_m, "goal_grid": genv.spec.goal_grid},
             "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
+    if driver is not None:
+        meta.update(driver="the clone (DAgger)", beta=float(beta))
     if oracle:  # decisions with frontiers, and those where the ground truth changed the choice
         meta.update(valued_decisions=valued, changed_by_value=changed)
     return Demos({k: np.asarray(v) for k, v in obs_rows.items()}, np.asarray(act, np.int64), np.asarray(start, bool),
@@ -274,8 +284,10 @@ def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_nam
 
 
 def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
-    """The goal policy cloned from the frontier teacher's goals (``semexp.bc``): record (cached under
-    ``<cache_dir>/demos/``) or load ``semexp.bc.demos.path``, clone, write ``semexp_bc_policy.zip``."""
+    """The goal policy cloned from a teacher's goals (``semexp.bc``): record (cached under
+    ``<cache_dir>/demos/``) or load ``semexp.bc.demos.path``, clone; then ``semexp.bc.dagger.rounds``
+    DAgger rounds (the clone drives, the teacher labels, clone again on every decision so far);
+    write ``semexp_bc_policy.zip``."""
     import hashlib
     import json
 
@@ -284,6 +296,7 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
 
     bc = dict(rl.get("bc") or {})
     d = dict(bc.get("demos") or {})
+    rounds = _dagger_rounds(bc)
     if d.get("path"):
         path = Path(str(d["path"]))
     else:
@@ -303,15 +316,46 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
                                  "goal_grid": model.revolt_semexp["goal_grid"]}:
         raise ConfigError(f"teacher decisions recorded with map {demos.meta.get('map')}, the policy has "
                           f"{model.revolt_semexp}", field="semexp.bc.demos.path", value=str(path))
-    res = behaviour_clone(model.policy, demos, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 3e-4)),
-                          batch_episodes=int(bc.get("batch_episodes", 8)), val_episodes=int(bc.get("val_episodes", 8)),
-                          balance=float(bc.get("balance", 0.0)), seed=int(rl.get("seed", 0)),
-                          max_minutes=check_max_minutes(bc, "semexp.bc"))
-    model.save(str(out / BC_NAME))
+    def clone(data: Any) -> dict[str, Any]:
+        return behaviour_clone(model.policy, data, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 3e-4)),
+                               batch_episodes=int(bc.get("batch_episodes", 8)),
+                               val_episodes=int(bc.get("val_episodes", 8)), balance=float(bc.get("balance", 0.0)),
+                               seed=int(rl.get("seed", 0)), max_minutes=check_max_minutes(bc, "semexp.bc"))
+
+    res = clone(demos)
     succ = [e["success"] for e in demos.episodes]
-    return {**{k: v for k, v in res.items() if k != "curve"}, "curve": res["curve"], "demos": str(path),
-            "teacher_episodes": len(demos.episodes), "teacher_decisions": len(demos),
-            "teacher_success_rate": round(float(np.mean(succ)), 4) if succ else None, "checkpoint": str(out / BC_NAME)}
+    first = {"teacher_episodes": len(demos.episodes), "teacher_decisions": len(demos),
+             "teacher_success_rate": round(float(np.mean(succ)), 4) if succ else None}
+    dagger: list[dict[str, Any]] = []
+    parts = [demos]
+    for r in range(1, rounds + 1):  # DAgger: the clone drives, the teacher labels, clone again on everything
+        dg = dict(bc.get("dagger") or {})
+        n_eps, beta = int(dg.get("episodes", 100)), float(dg.get("beta", 0.0))
+        extra = record_teacher(rl, n_eps, int(d.get("seed", 0)) + r * 1_000_000, str(d.get("teacher") or "frontier"),
+                               driver=model, beta=beta)
+        extra.save(out / f"dagger_round{r}.npz")  # the run's own: its driver is this run's clone
+        parts.append(extra)
+        res = clone(Demos.concat(parts))
+        dsucc = [e["success"] for e in extra.episodes]
+        dagger.append({"round": r, "episodes": len(extra.episodes), "decisions": len(extra), "beta": beta,
+                       "driver_success_rate": round(float(np.mean(dsucc)), 4) if dsucc else None,
+                       "val_nll": res["val_nll"], "val_accuracy": res["val_accuracy"], "kept_epoch": res["kept_epoch"]})
+        log.info("semexp dagger: %s", dagger[-1])
+    model.save(str(out / BC_NAME))
+    return {**{k: v for k, v in res.items() if k != "curve"}, "curve": res["curve"], "demos": str(path), **first,
+            "dagger": dagger, "checkpoint": str(out / BC_NAME)}
+
+
+def _dagger_rounds(bc: dict[str, Any]) -> int:
+    dg = dict(bc.get("dagger") or {})
+    r, n, beta = dg.get("rounds", 0), dg.get("episodes", 100), dg.get("beta", 0.0)
+    if not isinstance(r, int) or isinstance(r, bool) or r < 0:
+        raise ConfigError("must be an integer >= 0", field="semexp.bc.dagger.rounds", value=r)
+    if r and (not isinstance(n, int) or isinstance(n, bool) or n < 1):
+        raise ConfigError("must be an integer >= 1", field="semexp.bc.dagger.episodes", value=n)
+    if not isinstance(beta, (int, float)) or isinstance(beta, bool) or not 0.0 <= float(beta) <= 1.0:
+        raise ConfigError("must be in [0, 1]", field="semexp.bc.dagger.beta", value=beta)
+    return int(r)
 
 
 def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:

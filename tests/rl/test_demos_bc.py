@@ -259,3 +259,60 @@ def test_a_ceiling_teacher_records_its_goals_with_the_ground_truth_it_needs(tmp_
         rl["bc"].update(epochs=1, cache_dir=str(tmp_path))
         rl["bc"]["demos"].update(teacher="nobody")
         pretrain(rl, None, tmp_path)
+
+
+class _ConstantGoal:
+    """A goal policy that always picks cell 0 (SB3's ``predict`` signature)."""
+
+    def predict(self, obs, deterministic=True):
+        return np.array([0]), None
+
+
+def _tiny_semexp_rl():
+    from omegaconf import OmegaConf
+
+    rl = OmegaConf.to_container(OmegaConf.load("revolt/conf/rl/semexp.yaml"))
+    rl.update(steps=0, tensorboard=False, checkpoint_every=0, device="cpu")
+    rl["map"].update(cells=36, goal_grid=4)
+    rl["env"].update(grammar="default", houses=2, n_rooms=3, max_steps=80, max_geodesic_m=8.0,
+                     simulator={"width": 64, "height": 48})
+    return rl
+
+
+def test_dagger_carries_out_the_drivers_goals_and_keeps_the_teachers_labels():
+    from revolt.rl.semexp import record_teacher
+
+    rl = _tiny_semexp_rl()
+    teacher = record_teacher(rl, 2, seed=3)
+    same = record_teacher(rl, 2, seed=3, driver=_ConstantGoal(), beta=1.0)  # the teacher's goal always carried out
+    assert np.array_equal(same.action, teacher.action) and np.array_equal(same.obs["map"], teacher.obs["map"])
+    driven = record_teacher(rl, 2, seed=3, driver=_ConstantGoal(), beta=0.0)  # the driver's goal always
+    assert driven.meta["driver"] and driven.meta["beta"] == 0.0
+    assert np.array_equal(driven.obs["map"][0], teacher.obs["map"][0])  # the first decision's state is the same
+    assert driven.action.max() > 0  # the labels are the teacher's goals, not the driver's cell 0
+    # then the states part ways: the driver's goals were carried out
+    assert len(driven) != len(teacher) or not np.array_equal(driven.obs["map"], teacher.obs["map"])
+
+
+def test_dagger_rounds_clone_again_on_every_decision(tmp_path):
+    from revolt.errors import ConfigError
+    from revolt.rl.demos import Demos
+    from revolt.rl.semexp import train_semexp
+
+    rl = _tiny_semexp_rl()
+    rl["bc"].update(epochs=2, val_episodes=1, cache_dir=str(tmp_path / "cache"))
+    rl["bc"]["demos"].update(episodes=3)
+    rl["bc"]["dagger"].update(rounds=1, episodes=2)
+    m = train_semexp(rl, tmp_path / "run")
+    bc = m["bc"]
+    (r1,) = bc["dagger"]
+    extra = Demos.load(tmp_path / "run" / "dagger_round1.npz")
+    assert r1["round"] == 1 and r1["episodes"] == 2 == len(extra.episodes) and r1["decisions"] == len(extra)
+    assert extra.meta["driver"] and extra.meta["beta"] == 0.0
+    # the last clone trained on the first recording and the round together (less its held-out episode)
+    assert bc["train_episodes"] + bc["val_episodes"] == 3 + 2
+    both = Demos.concat([Demos.load(bc["demos"]), extra])
+    assert len(both) == bc["teacher_decisions"] + len(extra) and len(both.episodes) == 5
+    rl["bc"]["dagger"].update(rounds=-1)
+    with pytest.raises(ConfigError, match="semexp.bc.dagger.rounds"):
+        train_semexp(rl, tmp_path / "run2")

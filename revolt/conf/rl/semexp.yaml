@@ -58,6 +58,10 @@ bc:                         # the goal policy cloned from a teacher's goals (dem
   balance: 0.0              # goal-cell weights (n / (K n_a))^balance (0: plain NLL)
   max_minutes: null         # stop cloning after this much wall time
   cache_dir: null           # where teacher decisions are cached (null: paths.cache_dir)
+  dagger:                   # DAgger after the first clone: the clone drives, the teacher labels its decisions, clone again on all
+    rounds: 0               # 0 = none
+    episodes: 100           # episodes recorded per round (seeds demos.seed + round x 1e6 on; saved in the run dir, dagger_round<r>.npz)
+    beta: 0.0               # P(the teacher's goal is the one carried out) at each decision of a round
   demos:
     path: null              # a recorded .npz of teacher decisions (null: record, or the cached recording of semexp.env/agent/map + the keys below)
     episodes: 100           # teacher episodes recorded in semexp.env's houses
