@@ -200,15 +200,19 @@ def goal_action(spec: Any, point: np.ndarray, center: np.ndarray) -> int:
 TEACHERS = ("frontier", "room_oracle", "subtree_oracle", "category_oracle")
 
 
+def _check_teacher(name: str) -> str:
+    if name not in TEACHERS:
+        raise ConfigError(f"must be one of {', '.join(TEACHERS)}", field="semexp.bc.demos.teacher", value=name)
+    return name
+
+
 def _teacher_strategy(name: str) -> Any:
     """The exploration strategy of ``agent=<name>`` (its frontier cost, and for a ceiling agent its
     ground-truth value), built from the agent's own config."""
     from revolt.agents.base import build_agent
     from revolt.eval.pool import compose_eval
 
-    if name not in TEACHERS:
-        raise ConfigError(f"must be one of {', '.join(TEACHERS)}", field="semexp.bc.demos.teacher", value=name)
-    return build_agent(compose_eval([f"agent={name}"])).exploration
+    return build_agent(compose_eval([f"agent={_check_teacher(name)}"])).exploration
 
 
 def record_teacher(rl: dict[str, Any], episodes: int, seed: int = 0, teacher_name: str = "frontier",
@@ -300,9 +304,7 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     if d.get("path"):
         path = Path(str(d["path"]))
     else:
-        teacher = str(d.get("teacher") or "frontier")
-        if teacher not in TEACHERS:
-            raise ConfigError(f"must be one of {', '.join(TEACHERS)}", field="semexp.bc.demos.teacher", value=teacher)
+        teacher = _check_teacher(str(d.get("teacher") or "frontier"))
         req = {k: rl.get(k) for k in ("env", "agent", "map")}
         req.update(episodes=int(d.get("episodes", 100)), seed=int(d.get("seed", 0)), teacher=teacher, version=1)
         if teacher != "frontier":  # version 2: a ceiling teacher's recording before its value was read was frontier's
