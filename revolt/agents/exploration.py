@@ -336,10 +336,12 @@ class GraphExploration(ExplorationStrategy):
             assert core.goal is not None
             core.frontier_goals = [core.goal]
             return core.goal, -self.goal_score
+        going = (self.goal_level1 == int(dec.level1) and core.goal is not None
+                 and core.controller.status is ControlStatus.RUNNING)  # the same sub-goal chosen again
+        if not going and (follow is None or int(dec.level1) != follow):  # a continued sub-goal is no new pick
+            self._count_pick(dec)
         self.goal_node, self.goal_score = node, score
         self.goal_level1 = int(dec.level1)
-        if follow is None or int(dec.level1) != follow:  # a continued sub-goal is no new pick
-            self._count_pick(dec)
         self.goal_is_ghost = self.graph.node(self.goal_level1).type is NodeType.BLACK_GHOST
         if not self.graph.valued and self.prior is not None:  # a reasoner that never reads ω (random)
             self.graph.refresh_values(self.prior, core.target)

@@ -61,9 +61,10 @@ def test_explores_through_doors_with_the_topological_graph(sim):
     assert all(0 <= i < len(state["nodes"]) and 0 <= j < len(state["nodes"]) for i, j in state["edges"])
 
 
-def test_the_record_carries_the_reasoners_branch_counts(sim):
+@pytest.mark.parametrize("commit", ["frontier", "reached"])
+def test_the_record_carries_the_reasoners_branch_counts(sim, commit):
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "r2")
-    ag = revolt_agent()
+    ag = revolt_agent(commit=commit)
     rec = EpisodeRunner(sim, ag, 0, "independent", EpisodeOptions()).run(ep, 0, False)
     assert rec["error"] is None, rec["traceback"]
     m = rec["agent_metrics"]
