@@ -142,3 +142,41 @@ def test_path_field_reads_are_the_full_field_in_any_order():
         assert np.array_equal(f[rows, cols], ref[rows, cols] * 0.05)
         with pytest.raises(IndexError):
             f[np.array([50]), np.array([0])]
+
+
+@pytest.mark.parametrize("costs", [(1.0, 1.5), (1.0, 1.0)])
+def test_path_field_group_reads_give_each_group_minimum_exactly(costs):
+    """``PathField.group_values`` (the frontier clusters' nearest cells): each group's minimum and
+    every cell attaining it (ties included, so argmin picks the same cell) are the full field's,
+    before or after other reads; what is not settled reads inf and is farther than its group's
+    minimum; the search stops before settling every target."""
+    from revolt.planners.dijkstra import PathField
+
+    rng = np.random.default_rng(11)
+    stopped_early = 0
+    for it in range(30):
+        cost, s = random_grid(rng, 60, 60, costs=costs, wall=0.1)
+        ref = mcp_field(cost, s)
+        f = PathField(cost, s, scale=0.05)
+        if it % 3 == 1:  # an earlier near read: settled cells count toward the groups
+            f[min(s[0] + 1, 59), s[1]]
+        k = 60
+        t = np.stack([rng.integers(0, 60, k), rng.integers(0, 60, k)], 1)
+        g = rng.integers(0, 5, k) * 7  # labels need not be 0..n-1
+        got = f.group_values(t[:, 0], t[:, 1], g)
+        want = ref[t[:, 0], t[:, 1]] * 0.05
+        for lab in np.unique(g):
+            rv, gv = want[g == lab], got[g == lab]
+            if not np.isfinite(rv).any():
+                assert not np.isfinite(gv).any()
+                continue
+            assert gv.min() == rv.min()
+            assert np.array_equal(np.flatnonzero(gv == gv.min()), np.flatnonzero(rv == rv.min()))
+            assert np.all(rv[~np.isfinite(gv)] > rv.min())
+        fin = np.isfinite(got)
+        assert np.array_equal(got[fin], want[fin])
+        stopped_early += int(fin.sum() < np.isfinite(want).sum())
+        # a later plain read still gives the full field's values
+        assert np.array_equal(f[t[:, 0], t[:, 1]], want)
+    assert stopped_early > 10
+
