@@ -338,19 +338,12 @@ class NavigationCore:
             groups = np.concatenate([np.full(len(c), k) for k, c in enumerate(want)])
             dist = self.distances(pose, targets=np.concatenate(want, 0), groups=groups)
         self.dist = dist
-        inside = [g.in_grid(rc) for rc in cells]
-        near = None
-        if hasattr(dist, "group_values") and any(ok.any() for ok in inside):
-            # only each cluster's nearest cell is read: search no farther than the farthest of those
-            rs = np.concatenate([rc[ok] for rc, ok in zip(cells, inside)], 0)
-            lab = np.concatenate([np.full(int(ok.sum()), k) for k, ok in enumerate(inside)])
-            near = np.split(dist.group_values(rs[:, 0], rs[:, 1], lab), np.cumsum([int(ok.sum()) for ok in inside])[:-1])
         out = []
-        for k, (f, rc) in enumerate(zip(frontiers, cells)):
-            ok = inside[k]
+        for f, rc in zip(frontiers, cells):
+            ok = g.in_grid(rc)
             if not ok.any():
                 continue
-            d = near[k] if near is not None else dist[rc[ok, 0], rc[ok, 1]]
+            d = dist[rc[ok, 0], rc[ok, 1]]
             if not np.isfinite(d).any():
                 continue
             i = int(np.argmin(d))

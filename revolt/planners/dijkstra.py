@@ -351,82 +351,9 @@ def _resume_py(cost, cum, hval, hidx, pos, state, qmark, qid, tr, tc, dr, dc, ha
     return remaining
 
 
-def _resume_groups_py(cost, cum, hval, hidx, pos, state, qmark, qgroup, qid, tr, tc, tg, n_groups,
-                      dr, dc, half_len):  # pragma: no cover - compiled
-    """Continue the heap search of a :class:`PathField` with :func:`grid_distances`' group stop:
-    until every group (``tg``, labels ``0 .. n_groups-1`` of the cells ``(tr, tc)``) has a
-    settled cell and the queue holds nothing at or below the largest group minimum (or nothing
-    is left to settle). Cells settled by earlier reads count. ``qmark``/``qgroup``/``qid``
-    stamp this query's cells and their groups. Returns how many groups have no settled cell."""
-    H, W = cost.shape
-    gmin = np.full(max(n_groups, 1), np.inf)
-    for k in range(tr.shape[0]):
-        w = tr[k] * W + tc[k]
-        g = tg[k]
-        if pos[w] == -2:
-            if cum[tr[k], tc[k]] < gmin[g]:
-                gmin[g] = cum[tr[k], tc[k]]
-        else:
-            qmark[w] = qid
-            qgroup[w] = g
-    remaining = 0
-    last = -np.inf
-    for g in range(n_groups):
-        if gmin[g] == np.inf:
-            remaining += 1
-        elif gmin[g] > last:
-            last = gmin[g]
-    size = state[0]
-    while size > 0:
-        v = hval[0]
-        u = hidx[0]
-        if remaining == 0 and v > last:
-            break
-        size = _heap_pop(hval, hidx, pos, size)
-        pos[u] = -2
-        ur = u // W
-        uc = u - ur * W
-        cum[ur, uc] = v
-        state[1] += 1
-        if qmark[u] == qid:
-            g = qgroup[u]
-            if gmin[g] == np.inf:
-                gmin[g] = v
-                remaining -= 1
-                if v > last:
-                    last = v
-        cu = cost[ur, uc]
-        for k in range(8):
-            r = ur + dr[k]
-            c2 = uc + dc[k]
-            if r < 0 or r >= H or c2 < 0 or c2 >= W:
-                continue
-            w = r * W + c2
-            p = pos[w]
-            if p == -2:
-                continue
-            cw = cost[r, c2]
-            if cw < 0 or cw == np.inf:
-                continue
-            nv = v + half_len[k] * (cu + cw)
-            if nv == np.inf:
-                continue
-            if p == -1:
-                i = size
-                size += 1
-            elif nv < hval[p]:
-                i = p
-            else:
-                continue
-            _heap_sift_up(hval, hidx, pos, i, nv, w)
-    state[0] = size
-    return remaining
-
-
 _search = _numba.njit(cache=True, nogil=True)(_search_py) if _numba is not None else None
 _astar = _numba.njit(cache=True, nogil=True)(_astar_py) if _numba is not None else None
 _resume = _numba.njit(cache=True, nogil=True)(_resume_py) if _numba is not None else None
-_resume_groups = _numba.njit(cache=True, nogil=True)(_resume_groups_py) if _numba is not None else None
 _search_buckets = (_numba.njit(cache=True, nogil=True)(_search_buckets_py) if _numba is not None else None)
 
 
@@ -599,7 +526,6 @@ class PathField:
         self._hidx = np.empty(N, np.int64)
         self._pos = np.full(N, -1, np.int64)
         self._qmark = np.zeros(N, np.int64)
-        self._qgroup = np.zeros(N, np.int64)
         self._qid = 0
         self._hval[0], self._hidx[0], self._pos[sr * W + sc] = 0.0, sr * W + sc, 0
         self._state = np.array([1, 0], np.int64)  # heap size, settled cells
@@ -617,29 +543,6 @@ class PathField:
         _resume(self.cost, self.cum, self._hval, self._hidx, self._pos, self._state, self._qmark, self._qid,
                 np.ascontiguousarray(rows, dtype=np.int64).reshape(-1),
                 np.ascontiguousarray(cols, dtype=np.int64).reshape(-1), _DR, _DC, _HALF_LEN)
-
-    def group_values(self, rows: np.ndarray, cols: np.ndarray, groups: np.ndarray) -> np.ndarray:
-        """The distances at ``(rows, cols)`` where the caller reads only each group's minimum
-        (``groups``: an int label per cell, e.g. one frontier cluster each): the search goes on
-        until every group has a settled cell and nothing at or below the largest group minimum
-        is left, as :func:`grid_distances` with ``groups``. Each group's minimum, and every cell
-        attaining it, read the full field's value bit for bit; the cells not settled yet read
-        ``inf`` (their true distance is larger than their group's minimum). Without numba, or
-        once everything is settled, every cell reads its full value."""
-        r = np.ascontiguousarray(rows, dtype=np.int64).reshape(-1)
-        c = np.ascontiguousarray(cols, dtype=np.int64).reshape(-1)
-        lab = np.asarray(groups).reshape(-1)
-        if not (len(r) == len(c) == len(lab)):
-            raise ValueError(f"PathField.group_values: {len(r)} rows, {len(c)} cols and {len(lab)} group labels")
-        if r.size and (r.min() < 0 or c.min() < 0 or r.max() >= self.shape[0] or c.max() >= self.shape[1]):
-            raise IndexError(f"PathField: index outside the {self.shape[0]}x{self.shape[1]} grid")
-        if r.size and not self._done and self._state[0] > 0:
-            _, compact = np.unique(lab, return_inverse=True)
-            self._qid += 1
-            _resume_groups(self.cost, self.cum, self._hval, self._hidx, self._pos, self._state, self._qmark,
-                           self._qgroup, self._qid, r, c, compact.reshape(-1).astype(np.int64),
-                           int(compact.max()) + 1, _DR, _DC, _HALF_LEN)
-        return self.cum[r, c] * self.scale
 
     def __getitem__(self, key: Any) -> Any:
         if not (isinstance(key, tuple) and len(key) == 2):

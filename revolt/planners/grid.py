@@ -624,20 +624,6 @@ class GridPathField:
                 out[inb] = self.field[rows[inb] - r0, cols[inb] - c0]
         return float(out) if out.ndim == 0 else out
 
-    def group_values(self, rows: np.ndarray, cols: np.ndarray, groups: np.ndarray) -> np.ndarray:
-        """:meth:`PathField.group_values` in grid cells: the distances at ``(rows, cols)`` of which
-        only each group's minimum is read; that minimum and the cells attaining it are exact, the
-        other cells may read ``inf``. Cells outside the searched box read ``inf``, as with ``[]``."""
-        r0, r1, c0, c1 = self.box
-        rows = np.asarray(rows, dtype=np.int64).reshape(-1)
-        cols = np.asarray(cols, dtype=np.int64).reshape(-1)
-        out = np.full(rows.shape, np.inf)
-        if self.field is not None and rows.size:
-            inb = (rows >= r0) & (rows < r1) & (cols >= c0) & (cols < c1)
-            if inb.any():
-                out[inb] = self.field.group_values(rows[inb] - r0, cols[inb] - c0, np.asarray(groups).reshape(-1)[inb])
-        return out
-
 
 # -- the planner ------------------------------------------------------------------------------
 @PLANNERS.register("grid")

@@ -206,10 +206,9 @@ def test_bad_agent_options_name_the_field_and_value():
 
 
 def test_frontier_points_from_the_lazy_field_are_those_of_the_full_field(sim):
-    """``NavigationCore.frontier_points`` over the lazy distance field (each cluster's nearest cells
-    only, ``GridPathField.group_values``) gives the same points and distances, bit for bit, as over
-    the whole path-distance array, along a real ReVoLT-i episode; and it settles fewer cells than
-    reading every frontier cell."""
+    """``NavigationCore.frontier_points`` over the lazy distance field (``distance_field``, searched
+    only as far as it is read) gives the same points and distances, bit for bit, as over the whole
+    path-distance array, along a real ReVoLT-i episode."""
     from revolt.types import Action, AgentContext, Pose2D
 
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "lazy")
@@ -219,7 +218,7 @@ def test_frontier_points_from_the_lazy_field_are_those_of_the_full_field(sim):
                           agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
                           episode_id=ep.episode_id, scene_id=ep.scene_id))
     core, grid = ag.core, ag.grid_planner.grid
-    compared = fewer = 0
+    compared = 0
     for step in range(60):
         a = ag.act(obs)
         if a == Action.STOP:
@@ -235,14 +234,5 @@ def test_frontier_points_from_the_lazy_field_are_those_of_the_full_field(sim):
         want = core.frontier_points(pose, full)
         assert [(tuple(p.point), p.distance_m, p.length_m) for p in got] == \
                [(tuple(p.point), p.distance_m, p.length_m) for p in want]
-        if got:
-            compared += 1
-            every = core.distance_field(pose)  # a fresh field read at every frontier cell
-            for f in grid.frontiers(core.min_frontier_cells, radius_m=max(core.radius_m - grid.resolution_m, 0.0)):
-                rc = grid.world_to_cell(f.cells)
-                ok = grid.in_grid(rc)
-                every[rc[ok, 0], rc[ok, 1]]
-            if every.field is not None and lazy.field is not None:
-                fewer += int(lazy.field._state[1] < every.field._state[1])
+        compared += bool(got)
     assert compared >= 3
-    assert fewer >= 1
