@@ -29,6 +29,17 @@ def toy_episode(sim, rooms, target, start_xy, start_yaw, eid):
     return _toy_episode(sim, rooms, target, start_xy, start_yaw, eid, key=f"rv_toy{rooms}")
 
 
+def start(ag, sim, ep):
+    """Reset ``sim`` to ``ep`` and ``ag`` to its context; the first observation."""
+    from revolt.types import AgentContext
+
+    obs = sim.reset(ep)
+    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
+                          agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
+                          episode_id=ep.episode_id, scene_id=ep.scene_id))
+    return obs
+
+
 @pytest.fixture(scope="module")
 def sim():
     s = ProcHouseSimulator()
@@ -108,14 +119,11 @@ def test_continuous_mode_reuses_the_graph(sim):
 
 
 def test_black_ghosts_are_the_map_frontiers_and_distances_go_around_walls(sim):
-    from revolt.types import Action, AgentContext, Pose2D
+    from revolt.types import Action, Pose2D
 
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "fg")
     ag = revolt_agent()
-    obs = sim.reset(ep)
-    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
-                          agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
-                          episode_id=ep.episode_id, scene_id=ep.scene_id))
+    obs = start(ag, sim, ep)
     for _ in range(20):
         a = ag.act(obs)
         assert a != Action.STOP
@@ -166,14 +174,11 @@ def test_black_ghosts_are_the_map_frontiers_and_distances_go_around_walls(sim):
 
 def test_a_promising_reached_subgoal_gets_one_look_around(sim):
     from revolt.core import ControlStatus
-    from revolt.types import AgentContext, Pose2D
+    from revolt.types import Pose2D
 
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "lk")
     ag = revolt_agent(look_value=0.6, look_turns=12, look_radius_m=1.5)
-    obs = sim.reset(ep)
-    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
-                          agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
-                          episode_id=ep.episode_id, scene_id=ep.scene_id))
+    obs = start(ag, sim, ep)
     for _ in range(14):  # the initial look-around (12 turns), then a sub-goal
         obs = sim.step(ag.act(obs))
     assert ag.turns_left == 0 and ag.goal_node is not None
@@ -209,14 +214,11 @@ def test_frontier_points_from_the_lazy_field_are_those_of_the_full_field(sim):
     """``NavigationCore.frontier_points`` over the lazy distance field (``distance_field``, searched
     only as far as it is read) gives the same points and distances, bit for bit, as over the whole
     path-distance array, along a real ReVoLT-i episode."""
-    from revolt.types import Action, AgentContext, Pose2D
+    from revolt.types import Action, Pose2D
 
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "lazy")
     ag = revolt_agent()
-    obs = sim.reset(ep)
-    ag.reset(AgentContext(target=ep.object_category, camera=sim.camera, action_spec=sim.action_spec,
-                          agent_radius_m=sim.agent_radius_m, semantic_labels=sim.semantic_labels,
-                          episode_id=ep.episode_id, scene_id=ep.scene_id))
+    obs = start(ag, sim, ep)
     core, grid = ag.core, ag.grid_planner.grid
     compared = 0
     for step in range(60):
