@@ -219,7 +219,7 @@ def test_frontier_points_from_the_lazy_field_are_those_of_the_full_field(sim):
     ep = toy_episode(sim, 3, "table", (1.0, 3.0), math.pi, "lazy")
     ag = revolt_agent()
     obs = start(ag, sim, ep)
-    core, grid = ag.core, ag.grid_planner.grid
+    core = ag.core
     compared = 0
     for step in range(60):
         a = ag.act(obs)
@@ -231,9 +231,7 @@ def test_frontier_points_from_the_lazy_field_are_those_of_the_full_field(sim):
         pose = Pose2D.from_gps_compass(obs)
         lazy = core.distance_field(pose)
         got = core.frontier_points(pose, lazy)
-        full = grid.path_distances(pose.xy, max(core.radius_m - grid.resolution_m, 0.0), core.unknown_cost,
-                                   core.search_margin_m)
-        want = core.frontier_points(pose, full)
+        want = core.frontier_points(pose, core.distances(pose))  # the whole array
         assert [(tuple(p.point), p.distance_m, p.length_m) for p in got] == \
                [(tuple(p.point), p.distance_m, p.length_m) for p in want]
         compared += bool(got)
