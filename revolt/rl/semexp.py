@@ -33,8 +33,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from revolt.errors import ConfigError
 from revolt.rl.env import ObjectNavReward
-from revolt.rl.train import (_require_sb3, buffer_stats, check_max_minutes, curve_callback, ppo_model, vec_env_of,
-                             write_metrics)
+from revolt.rl.train import (_require_sb3, buffer_stats, check_max_minutes, curve_callback, learn_after_clone,
+                             ppo_model, vec_env_of, write_metrics)
 from revolt.types import AgentContext
 
 log = logging.getLogger(__name__)
@@ -395,9 +395,8 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="semexp"))
         low0 = int(sum(env.get_attr("low_steps")))
         t0, c0 = time.perf_counter(), time.process_time()
-        if int(rl["steps"]) > 0:
-            model.learn(total_timesteps=int(rl["steps"]), callback=cbs, reset_num_timesteps=not rl.get("resume"),
-                        tb_log_name="semexp", progress_bar=False)
+        warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None else 0
+        learn_after_clone(model, int(rl["steps"]), warm, cbs, "semexp", bool(rl.get("resume")))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start

@@ -211,11 +211,30 @@ def freeze_actor(policy: Any) -> list[Any]:
     """Stop the gradients of everything the action distribution depends on (the features, the
     actor's LSTM and MLP, the action head), so that PPO's updates fit the critic alone; returns
     the parameters frozen (``requires_grad_(True)`` them to thaw)."""
-    critic = ("value_net", "lstm_critic", "mlp_extractor.value_net", "critic")
+    critic = ("value_net", "lstm_critic", "mlp_extractor.value_net", "critic", "vf_features_extractor")
     out = [p for n, p in policy.named_parameters() if not n.startswith(critic) and p.requires_grad]
     for p in out:
         p.requires_grad_(False)
     return out
+
+
+def learn_after_clone(model: Any, steps: int, warm: int, callbacks: list[Any], name: str, resume: bool) -> None:
+    """Run ``steps`` env steps (goal decisions for SemExp) of PPO; the first ``warm`` of them with the
+    actor frozen (:func:`freeze_actor`), so that the critic is fitted to a cloned actor before RL
+    moves it (PIRLNav's critic warm-up: a fresh critic's advantages would otherwise undo the
+    cloning). ``warm`` 0: plain PPO; ``resume``: the step count goes on from the checkpoint's."""
+    warm = min(max(int(warm), 0), int(steps))
+    if warm > 0:
+        frozen = freeze_actor(model.policy)
+        try:
+            model.learn(total_timesteps=warm, callback=callbacks, reset_num_timesteps=not resume,
+                        tb_log_name=name, progress_bar=False)
+        finally:
+            for prm in frozen:
+                prm.requires_grad_(True)
+    if int(steps) - warm > 0:
+        model.learn(total_timesteps=int(steps) - warm, callback=callbacks, reset_num_timesteps=not (resume or warm > 0),
+                    tb_log_name=name, progress_bar=False)
 
 
 def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
@@ -279,16 +298,8 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="ppo"))
         t0, c0 = time.perf_counter(), time.process_time()
         warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None else 0
-        if warm > 0 and int(rl["steps"]) > 0:  # PIRLNav: fit the critic to the cloned actor before RL moves it
-            frozen = freeze_actor(model.policy)
-            model.learn(total_timesteps=min(warm, int(rl["steps"])), callback=cbs, reset_num_timesteps=True,
-                        tb_log_name="ppo", progress_bar=False)
-            for prm in frozen:
-                prm.requires_grad_(True)
-        left = int(rl["steps"]) - (min(warm, int(rl["steps"])) if warm > 0 else 0)
-        if left > 0:  # rl.steps=0 with rl.bc: behaviour cloning only
-            model.learn(total_timesteps=left, callback=cbs, reset_num_timesteps=not (rl.get("resume") or warm > 0),
-                        tb_log_name="ppo", progress_bar=False)
+        # rl.steps=0 with rl.bc: behaviour cloning only
+        learn_after_clone(model, int(rl["steps"]), warm, cbs, "ppo", bool(rl.get("resume")))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))
         done = int(model.num_timesteps) - start

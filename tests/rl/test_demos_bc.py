@@ -316,3 +316,39 @@ def test_dagger_rounds_clone_again_on_every_decision(tmp_path):
     rl["bc"]["dagger"].update(rounds=-1)
     with pytest.raises(ConfigError, match="semexp.bc.dagger.rounds"):
         train_semexp(rl, tmp_path / "run2")
+
+
+def test_semexp_critic_warm_up_moves_only_the_critic_then_rl_fine_tunes_the_clone(tmp_path, monkeypatch):
+    import torch
+
+    import revolt.rl.train as train_mod
+    from revolt.rl.semexp import BC_NAME as SX_BC
+    from revolt.rl.semexp import train_semexp
+
+    seen: list[set[str]] = []
+    real = train_mod.learn_after_clone
+
+    def spy(model, steps, warm, callbacks, name, resume):
+        learn = model.learn
+
+        def learn_once(*a, **kw):  # what the warm-up phase moved, parameter by parameter
+            before = {n: p.detach().clone() for n, p in model.policy.named_parameters()}
+            learn(*a, **kw)
+            seen.append({n for n, p in model.policy.named_parameters() if not torch.equal(p, before[n])})
+
+        model.learn = learn_once
+        try:
+            real(model, steps, warm, callbacks, name, resume)
+        finally:
+            del model.learn  # the model is saved next: no closure in its attributes
+
+    monkeypatch.setattr("revolt.rl.semexp.learn_after_clone", spy)
+    rl = _tiny_semexp_rl()
+    rl.update(steps=8, n_steps=4, batch_size=4)
+    rl["bc"].update(epochs=1, val_episodes=1, critic_warmup_steps=4, cache_dir=str(tmp_path / "cache"))
+    rl["bc"]["demos"].update(episodes=2)
+    m = train_semexp(rl, tmp_path / "run")
+    assert m["total_decisions"] == 8 and m["bc"]["epochs_run"] == 1 and (tmp_path / "run" / SX_BC).is_file()
+    warm, rest = seen
+    assert warm and all(n.startswith(("value_net", "mlp_extractor.value_net")) for n in warm)
+    assert "action_net.weight" in rest  # after the warm-up PPO moves the goal policy itself
