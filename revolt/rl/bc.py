@@ -10,6 +10,14 @@ the loss. A few episodes are held out; the epoch whose held-out loss is lowest i
 The loss can weight the actions by the inverse of their frequency (``balance``): a frontier expert
 moves forward about half of the time and stops once per episode, and an unweighted clone that
 never stops has a low loss but never succeeds.
+
+**STOP relabelling** (``relabel_stop``, :func:`stop_relabelled`): the label of every recorded step
+from which a STOP would have been a success is STOP, whatever the expert did there, and the
+expert's own STOPs away from every goal are left out of the loss. The expert becomes "frontier's
+search, with STOP as soon as it would succeed": the frontier expert stops once per episode, after its
+own confirmation, so its recording holds a few dozen STOPs, far too few to learn when a target is
+close enough. The label is privileged (it reads the goal), as the reward of RL is; the policy still
+acts on its own observations only.
 """
 from __future__ import annotations
 
@@ -24,6 +32,7 @@ import numpy as np
 
 from revolt.rl.demos import Demos
 from revolt.rl.env import ACTIONS
+from revolt.types import Action
 
 log = logging.getLogger(__name__)
 
@@ -44,14 +53,29 @@ def action_weights(actions: np.ndarray, balance: float, n_actions: int = len(ACT
     return w / mean if mean > 0 else w
 
 
+def stop_relabelled(demos: Demos) -> tuple[np.ndarray, np.ndarray]:
+    """The labels and the loss mask of STOP relabelling (module docstring): ``labels`` is the
+    expert's action, STOP wherever ``demos.stop_ok``; ``valid`` is False at the expert's STOPs from
+    which a STOP fails (what it should have done there is not known)."""
+    if demos.stop_ok is None:
+        raise ValueError("STOP relabelling needs a recording with stop_ok per step (revolt.rl.demos "
+                         f"version >= 2); this one has none (expert: {demos.meta.get('expert')})")
+    stop = ACTIONS.index(Action.STOP)
+    labels = np.where(demos.stop_ok, stop, demos.action).astype(np.int64)
+    valid = ~((demos.action == stop) & ~demos.stop_ok)
+    return labels, valid
+
+
 def _batches(slices: Sequence[slice], batch: int, rng: np.random.Generator | None) -> list[list[slice]]:
     order = np.arange(len(slices)) if rng is None else rng.permutation(len(slices))
     return [[slices[i] for i in order[k:k + batch]] for k in range(0, len(order), batch)]
 
 
-def _episode_loss(policy: Any, demos: Demos, group: list[slice], weights: Any, th: Any) -> tuple[Any, int, int, float]:
-    """Weighted NLL summed over the real steps of ``group`` (episodes padded to the longest), the
-    number of real steps, the number predicted right (arg-max), and the weight sum."""
+def _episode_loss(policy: Any, demos: Demos, group: list[slice], weights: Any, th: Any, labels: np.ndarray,
+                  valid: np.ndarray) -> tuple[Any, int, int, float]:
+    """Weighted NLL summed over the real, ``valid`` steps of ``group`` (episodes padded to the
+    longest; every step still runs through the LSTM), the number of those steps, the number
+    predicted right (arg-max), and the weight sum."""
     L = max(s.stop - s.start for s in group)
     B = len(group)
     rows = np.empty((B, L), np.int64)
@@ -60,12 +84,12 @@ def _episode_loss(policy: Any, demos: Demos, group: list[slice], weights: Any, t
         n = s.stop - s.start
         rows[b, :n] = np.arange(s.start, s.stop)
         rows[b, n:] = s.stop - 1  # padding repeats the last step, masked out
-        mask[b, :n] = True
+        mask[b, :n] = valid[s]
     flat = rows.reshape(-1)  # episode-major: sb3-contrib's sequence layout (n_seq, length)
     # SB3's own conversion: images to channel-first where the space is, on the policy's device; the
     # extractor scales them
     obs, _ = policy.obs_to_tensor({k: v[flat] for k, v in demos.obs.items()})
-    act = th.as_tensor(demos.action[flat], device=policy.device)
+    act = th.as_tensor(labels[flat], device=policy.device)
     m = th.as_tensor(mask.reshape(-1), device=policy.device)
     if is_recurrent(policy):
         # every sequence is one episode from a zero state: no reset inside it (sb3-contrib's fast path)
@@ -88,12 +112,18 @@ def _episode_loss(policy: Any, demos: Demos, group: list[slice], weights: Any, t
 
 def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, batch_episodes: int = 4,
                     val_episodes: int = 4, balance: float = 0.5, max_grad_norm: float = 0.5, seed: int = 0,
-                    max_minutes: float | None = None) -> dict[str, Any]:
+                    max_minutes: float | None = None, relabel_stop: bool = False) -> dict[str, Any]:
     """Clone ``demos`` into ``policy`` (in place; module docstring). Returns the curve and the
     held-out figures of the kept epoch: ``val_nll`` (mean NLL per step, unweighted), ``val_accuracy``
-    (arg-max agrees with the expert) and ``val_majority`` (the accuracy of always taking the most
-    frequent training action, the floor a clone must beat)."""
+    (arg-max agrees with the label) and ``val_majority`` (the accuracy of always taking the most
+    frequent training label, the floor a clone must beat); with ``relabel_stop`` the labels are
+    :func:`stop_relabelled`'s."""
     import torch as th
+
+    if relabel_stop:
+        labels, valid = stop_relabelled(demos)
+    else:
+        labels, valid = demos.action.astype(np.int64), np.ones(len(demos), bool)
 
     eps = demos.episode_slices()
     if len(eps) < 2:
@@ -104,12 +134,12 @@ def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, ba
     order = rng.permutation(len(eps))
     val = [eps[i] for i in sorted(order[:nval])]
     train = [eps[i] for i in sorted(order[nval:])]
-    train_act = np.concatenate([demos.action[s] for s in train])
+    train_act = np.concatenate([labels[s][valid[s]] for s in train])
     weights = th.as_tensor(action_weights(train_act, balance, int(policy.action_space.n)), dtype=th.float32,
                            device=policy.device)
     ones = th.ones_like(weights)
     majority = int(np.bincount(train_act).argmax())
-    val_act = np.concatenate([demos.action[s] for s in val])
+    val_act = np.concatenate([labels[s][valid[s]] for s in val])
     n_act = int(policy.action_space.n)
     params = [p for n, p in policy.named_parameters() if "value_net" not in n and "lstm_critic" not in n]
     opt = th.optim.Adam(params, lr=float(lr))
@@ -120,7 +150,7 @@ def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, ba
         policy.set_training_mode(True)
         tot, n = 0.0, 0
         for group in _batches(train, int(batch_episodes), rng):
-            loss, steps, _, wsum = _episode_loss(policy, demos, group, weights, th)
+            loss, steps, _, wsum = _episode_loss(policy, demos, group, weights, th, labels, valid)
             opt.zero_grad()
             (loss / max(wsum, 1e-9)).backward()
             th.nn.utils.clip_grad_norm_(params, float(max_grad_norm))
@@ -131,7 +161,7 @@ def behaviour_clone(policy: Any, demos: Demos, epochs: int, lr: float = 1e-4, ba
         with th.no_grad():
             vl, vn, vr = 0.0, 0, 0
             for group in _batches(val, int(batch_episodes), None):
-                loss, steps, right, _ = _episode_loss(policy, demos, group, ones, th)
+                loss, steps, right, _ = _episode_loss(policy, demos, group, ones, th, labels, valid)
                 vl += float(loss.item())
                 vn += steps
                 vr += right

@@ -36,25 +36,29 @@ from revolt.rl.env import ACTIONS, ObsSpec, policy_observation
 
 log = logging.getLogger(__name__)
 
-#: bump when what a recording means changes (invalidates the cache)
-DEMOS_VERSION = 1
+#: bump when what a recording means changes (invalidates the cache); 2: ``stop_ok`` per step
+DEMOS_VERSION = 2
 
 
 @dataclass
 class Demos:
     """Recorded expert steps, episode after episode (module docstring). ``obs`` holds the policy's
     observation arrays by key (``rgbd`` and ``state`` for ``agent=ppo``; ``map`` and ``state`` for the
-    SemExp goal policy), one row per step."""
+    SemExp goal policy), one row per step. ``stop_ok`` (where recorded) says, per step, whether a STOP
+    there would have been a success: the label of :func:`revolt.rl.bc.stop_relabelled`."""
 
     obs: dict[str, np.ndarray]
     action: np.ndarray
     episode_start: np.ndarray
     episodes: list[dict[str, Any]] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
+    stop_ok: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.action)
-        for name, a in [*((f"obs[{k!r}]", v) for k, v in self.obs.items()), ("episode_start", self.episode_start)]:
+        extra = [("stop_ok", self.stop_ok)] if self.stop_ok is not None else []
+        for name, a in [*((f"obs[{k!r}]", v) for k, v in self.obs.items()), ("episode_start", self.episode_start),
+                        *extra]:
             if len(a) != n:
                 raise ValueError(f"Demos.{name}: {len(a)} rows, expected {n} (one per action)")
         if n and not bool(self.episode_start[0]):
@@ -82,7 +86,8 @@ class Demos:
         rows = np.concatenate([np.arange(sl[i].start, sl[i].stop) for i in episodes]) if len(episodes) \
             else np.zeros(0, np.int64)
         return Demos({k: v[rows] for k, v in self.obs.items()}, self.action[rows], self.episode_start[rows],
-                     [self.episodes[i] for i in episodes], dict(self.meta))
+                     [self.episodes[i] for i in episodes], dict(self.meta),
+                     self.stop_ok[rows] if self.stop_ok is not None else None)
 
     @classmethod
     def concat(cls, parts: Sequence[Demos]) -> Demos:
@@ -94,9 +99,10 @@ class Demos:
         for d in parts[1:]:
             if sorted(d.obs) != keys:
                 raise ValueError(f"Demos.concat: observation keys {sorted(d.obs)} against {keys}")
+        stop_ok = np.concatenate([d.stop_ok for d in parts]) if all(d.stop_ok is not None for d in parts) else None
         return cls({k: np.concatenate([d.obs[k] for d in parts]) for k in keys},
                    np.concatenate([d.action for d in parts]), np.concatenate([d.episode_start for d in parts]),
-                   [e for d in parts for e in d.episodes], {**parts[0].meta, "parts": [d.meta for d in parts]})
+                   [e for d in parts for e in d.episodes], {**parts[0].meta, "parts": [d.meta for d in parts]}, stop_ok)
 
     def action_counts(self, names: Sequence[str] | None = None) -> dict[str, int]:
         """How often the expert took each action (named by ``names``, default the policy's four)."""
@@ -112,8 +118,9 @@ class Demos:
         p.parent.mkdir(parents=True, exist_ok=True)
         tmp = p.with_name(p.name + ".tmp.npz")
         table = {"episodes": self.episodes, "meta": self.meta, "obs_keys": sorted(self.obs)}
+        extra = {"stop_ok": self.stop_ok} if self.stop_ok is not None else {}
         np.savez_compressed(tmp, **{f"obs_{k}": v for k, v in self.obs.items()}, action=self.action,
-                            episode_start=self.episode_start,
+                            episode_start=self.episode_start, **extra,
                             table=np.frombuffer(json.dumps(table).encode(), dtype=np.uint8))
         tmp.replace(p)  # a recording is whole or absent
         return p
@@ -127,7 +134,8 @@ class Demos:
                 keys = table.get("obs_keys")
                 obs = {k: z[f"obs_{k}"] for k in keys} if keys is not None else {"rgbd": z["rgbd"], "state": z["state"]}
                 return cls(obs, z["action"].astype(np.int64), z["episode_start"].astype(bool),
-                           list(table["episodes"]), dict(table["meta"]))
+                           list(table["episodes"]), dict(table["meta"]),
+                           z["stop_ok"].astype(bool) if "stop_ok" in z.files else None)
         except (OSError, KeyError, ValueError) as e:
             raise ValueError(f"{p}: not a demonstrations file of revolt.rl.demos ({type(e).__name__}: {e})") from None
 
@@ -171,6 +179,7 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
     state: list[np.ndarray] = []
     act: list[int] = []
     start: list[bool] = []
+    stop_ok: list[bool] = []
     table: list[dict[str, Any]] = []
     t0, c0 = time.perf_counter(), time.process_time()
     try:
@@ -195,12 +204,14 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
                     state.append(x["state"])
                     act.append(ACTIONS.index(a))
                     start.append(steps == 0)
+                    stop_ok.append(env.stop_would_succeed())
                     obs, _, terminated, truncated, info = env.step(int(a))
                     steps += 1
                     done = bool(terminated or truncated)
                 table.append({"id": str(ep.episode_id), "target": ep.object_category, "first": first, "steps": steps,
                               "success": bool(info["success"]), "spl": round(float(info["spl"]), 4),
-                              "stopped": bool(act[-1] == ACTIONS.index(Action.STOP))})
+                              "stopped": bool(act[-1] == ACTIONS.index(Action.STOP)),
+                              "stop_ok_steps": int(sum(stop_ok[first:]))})
                 log.info("demos: episode %d/%d %s (%s): %d steps, success %s", k + 1, episodes, ep.episode_id,
                          ep.object_category, steps, info["success"])
     finally:
@@ -212,7 +223,7 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
             "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
     return Demos({"rgbd": np.asarray(rgbd, np.uint8).reshape(-1, H, W, 4),
                   "state": np.asarray(state, np.float32).reshape(len(act), -1)},
-                 np.asarray(act, np.int64), np.asarray(start, bool), table, meta)
+                 np.asarray(act, np.int64), np.asarray(start, bool), table, meta, np.asarray(stop_ok, bool))
 
 
 def cache_path(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, episodes: int, seed: int,
@@ -239,6 +250,7 @@ def summary(d: Demos) -> dict[str, Any]:
     succ = [e["success"] for e in d.episodes]
     return {"episodes": len(d.episodes), "steps": len(d), "success_rate": round(float(np.mean(succ)), 4) if succ else None,
             "mean_steps": round(len(d) / max(len(d.episodes), 1), 1), "actions": d.action_counts(),
+            "stop_ok_steps": int(d.stop_ok.sum()) if d.stop_ok is not None else None,
             "mb": round(d.nbytes() / 2**20, 1),
             "record_cpu_s": d.meta.get("cpu_s"), "steps_per_cpu_s": round(len(d) / d.meta["cpu_s"], 1)
             if d.meta.get("cpu_s") else None}

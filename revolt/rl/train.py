@@ -260,11 +260,14 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     if [got.get("width"), got.get("height")] != [spec.width, spec.height]:
         raise ConfigError(f"demonstrations at {got.get('width')}x{got.get('height')}, the policy sees "
                           f"{spec.width}x{spec.height}", field="rl.bc.demos.path", value=str(path))
+    if bc.get("relabel_stop") and demos.stop_ok is None:
+        raise ConfigError(f"{path} has no stop_ok per step (recorded before revolt.rl.demos version 2): record it "
+                          "again", field="rl.bc.relabel_stop", value=True)
     log.info("bc: demonstrations %s: %s", path, json.dumps(summary(demos)))
     res = behaviour_clone(model.policy, demos, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 1e-4)),
                           batch_episodes=int(bc.get("batch_episodes", 4)), val_episodes=int(bc.get("val_episodes", 8)),
                           balance=float(bc.get("balance", 0.5)), seed=int(rl.get("seed", 0)),
-                          max_minutes=check_max_minutes(bc, "rl.bc"))
+                          max_minutes=check_max_minutes(bc, "rl.bc"), relabel_stop=bool(bc.get("relabel_stop", False)))
     with (out / "bc_curve.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(res["curve"][0]) if res["curve"] else ["epoch"])
         w.writeheader()

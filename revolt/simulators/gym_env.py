@@ -177,6 +177,13 @@ class ProcHouseEnv(gym.Env):
             return math.inf
         return self._distance(exact=True)
 
+    def stop_would_succeed(self) -> bool:
+        """Whether a STOP now would be a success (habitat's rule, as :meth:`step` judges it): the label
+        a demonstration's STOP relabelling needs (docs/learned.md)."""
+        if self.episode is None:
+            raise RuntimeError("ProcHouseEnv: stop_would_succeed() before reset()")
+        return bool(self._success_distance() <= self.success_distance_m)
+
     def _full_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         assert self.episode is not None
         obs = dict(obs)
@@ -216,7 +223,7 @@ class ProcHouseEnv(gym.Env):
         self._path_m += float(np.hypot(*(self.sim.agent_pose().xy - before)))
         d_prev, self._d = self._d, self._distance()
         terminated = a == Action.STOP
-        success = bool(terminated and self._success_distance() <= self.success_distance_m)
+        success = bool(terminated and self.stop_would_succeed())
         delta = (d_prev - self._d) if math.isfinite(d_prev) and math.isfinite(self._d) else 0.0
         reward = float(delta - 0.01 + (2.5 if success else 0.0))
         truncated = (not terminated) and self._steps >= self.max_steps

@@ -352,3 +352,73 @@ def test_semexp_critic_warm_up_moves_only_the_critic_then_rl_fine_tunes_the_clon
     warm, rest = seen
     assert warm and all(n.startswith(("value_net", "mlp_extractor.value_net")) for n in warm)
     assert "action_net.weight" in rest  # after the warm-up PPO moves the goal policy itself
+
+
+def test_stop_ok_is_the_environments_success_rule_step_by_step(tmp_path):
+    # the shortest-path oracle walks to the goal and stops there: its last step is a successful STOP,
+    # so stop_ok holds there, and the steps far from the goal are not stop_ok
+    d = record(["agent=oracle"], DEMO_ENV, SPEC, 2, seed=0, max_steps=200)
+    assert d.stop_ok is not None and d.stop_ok.dtype == bool and len(d.stop_ok) == len(d)
+    for e, s in zip(d.episodes, d.episode_slices()):
+        assert e["stop_ok_steps"] == int(d.stop_ok[s].sum())
+        if e["success"]:
+            assert e["stopped"] and d.stop_ok[s.stop - 1]
+            assert not d.stop_ok[s.start]  # episodes start >= 1 m from every view point
+    assert any(e["success"] for e in d.episodes)
+    e = Demos.load(d.save(tmp_path / "d.npz"))
+    assert np.array_equal(e.stop_ok, d.stop_ok)
+    assert np.array_equal(e.select([1]).stop_ok, d.stop_ok[d.episode_slices()[1]])
+    assert np.array_equal(Demos.concat([e, e]).stop_ok, np.concatenate([d.stop_ok, d.stop_ok]))
+    env = ProcHouseEnv(**{k: v for k, v in DEMO_ENV.items() if k != "house_seed"})
+    with pytest.raises(RuntimeError, match="before reset"):
+        env.stop_would_succeed()
+    env.close()
+
+
+def test_stop_relabelling_labels_every_successful_stop_and_masks_the_experts_failed_ones(tmp_path):
+    from revolt.rl.bc import stop_relabelled
+
+    S, F, L = ACTIONS.index(Action.STOP), ACTIONS.index(Action.MOVE_FORWARD), ACTIONS.index(Action.TURN_LEFT)
+    n = 6
+    obs = {"x": np.zeros((n, 1), np.float32)}
+    d = Demos(obs, np.array([F, F, S, F, L, S]), np.array([1, 0, 0, 1, 0, 0], bool), meta={"expert": ["x"]},
+              stop_ok=np.array([0, 1, 1, 0, 1, 0], bool))
+    labels, valid = stop_relabelled(d)
+    assert labels.tolist() == [F, S, S, F, S, S]
+    assert valid.tolist() == [True, True, True, True, True, False]  # the expert's STOP at 5 failed
+    with pytest.raises(ValueError, match="stop_ok"):
+        stop_relabelled(Demos(obs, d.action, d.episode_start))
+    with pytest.raises(ValueError, match="stop_ok"):
+        Demos(obs, d.action, d.episode_start, stop_ok=np.zeros(n - 1, bool))
+    # a recording without stop_ok (version 1) and relabel_stop: a one-line error naming the field
+    old = Demos({"rgbd": np.zeros((4, 36, 40, 4), np.uint8), "state": np.zeros((4, 25), np.float32)},
+                np.array([F, F, F, S]), np.array([1, 0, 1, 0], bool), meta={"obs": {"width": 40, "height": 36}})
+    path = old.save(tmp_path / "old.npz")
+    with pytest.raises(ConfigError, match=r"rl\.bc\.relabel_stop"):
+        train_ppo(dict(rl_cfg(), bc={"epochs": 1, "val_episodes": 1, "relabel_stop": True, "demos": {"path": str(path)}}),
+                  tmp_path / "run")
+
+
+def test_a_relabelled_clone_learns_stop_where_a_stop_succeeds(demos):
+    # on a recording whose stop_ok steps are marked by a cue in the frame, the relabelled clone's
+    # arg-max is STOP there and not elsewhere
+    rng = np.random.default_rng(0)
+    d = Demos({k: v.copy() for k, v in demos.obs.items()}, demos.action.copy(), demos.episode_start.copy(),
+              list(demos.episodes), dict(demos.meta), rng.random(len(demos)) < 0.2)
+    d.obs["rgbd"][d.stop_ok] = 255
+    d.obs["rgbd"][~d.stop_ok] = 0
+    env = make_vec_env(rl_cfg(algo="ppo"))
+    try:
+        model, _ = ppo_model(rl_cfg(algo="ppo"), env, None, "rl")
+        res = behaviour_clone(model.policy, d, epochs=60, lr=1e-3, batch_episodes=2, val_episodes=1, balance=1.0,
+                              relabel_stop=True)
+        obs, _ = model.policy.obs_to_tensor(dict(d.obs))
+        import torch
+
+        with torch.no_grad():
+            pred = model.policy.get_distribution(obs).distribution.probs.argmax(-1).numpy()
+    finally:
+        env.close()
+    S = ACTIONS.index(Action.STOP)
+    assert res["epochs_run"] == 60
+    assert (pred[d.stop_ok] == S).mean() > 0.9 and (pred[~d.stop_ok] == S).mean() < 0.1

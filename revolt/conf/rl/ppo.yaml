@@ -51,6 +51,7 @@ bc:                         # behaviour cloning before RL (PIRLNav's recipe; rev
   batch_episodes: 4         # whole episodes per batch (a recurrent policy runs each from a zero LSTM state)
   val_episodes: 8           # episodes held out to choose the epoch
   balance: 0.5              # action weights (n / (K n_a))^balance: 0 = plain NLL, 1 = fully balanced
+  relabel_stop: false       # label STOP every step from which a STOP would succeed, leave the expert's failed STOPs out (revolt/rl/bc.py)
   max_minutes: null         # stop cloning after this much wall time (null: all epochs)
   critic_warmup_steps: 0    # with rl.steps > 0: the first env steps of PPO update the critic only (the cloned actor frozen)
   cache_dir: null           # where demonstrations are cached (null: paths.cache_dir)
