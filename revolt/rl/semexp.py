@@ -395,7 +395,8 @@ def train_semexp(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, An
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="semexp"))
         low0 = int(sum(env.get_attr("low_steps")))
         t0, c0 = time.perf_counter(), time.process_time()
-        warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None else 0
+        # the critic warm-up follows a clone: this run's, or a resumed one (semexp.resume=RUN/bc_policy.zip)
+        warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None or rl.get("resume") else 0
         learn_after_clone(model, int(rl["steps"]), warm, cbs, "semexp", bool(rl.get("resume")))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         model.save(str(out / FINAL_NAME))

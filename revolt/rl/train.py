@@ -300,7 +300,8 @@ def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:
         if every:
             cbs.append(CheckpointCallback(max(every // env.num_envs, 1), str(out / "checkpoints"), name_prefix="ppo"))
         t0, c0 = time.perf_counter(), time.process_time()
-        warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None else 0
+        # the critic warm-up follows a clone: this run's, or a resumed one (rl.resume=RUN/bc_policy.zip)
+        warm = int((rl.get("bc") or {}).get("critic_warmup_steps", 0) or 0) if bc is not None or rl.get("resume") else 0
         # rl.steps=0 with rl.bc: behaviour cloning only
         learn_after_clone(model, int(rl["steps"]), warm, cbs, "ppo", bool(rl.get("resume")))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0

@@ -422,3 +422,21 @@ def test_a_relabelled_clone_learns_stop_where_a_stop_succeeds(demos):
     S = ACTIONS.index(Action.STOP)
     assert res["epochs_run"] == 60
     assert (pred[d.stop_ok] == S).mean() > 0.9 and (pred[~d.stop_ok] == S).mean() < 0.1
+
+
+def test_a_resumed_clone_gets_the_critic_warm_up_too(demos, tmp_path):
+    import torch
+
+    from revolt.rl.train import algo_class
+
+    path = demos.save(tmp_path / "demos.npz")
+    train_ppo(dict(rl_cfg(steps=0), bc={"epochs": 1, "val_episodes": 1, "demos": {"path": str(path)}}), tmp_path / "bc")
+    # PPO from the saved clone, every step a warm-up step: the actor is the clone's, the critic moved
+    m = train_ppo(dict(rl_cfg(steps=32, resume=str(tmp_path / "bc" / BC_NAME)), bc={"critic_warmup_steps": 32}),
+                  tmp_path / "ft")
+    assert m["steps_trained"] == 32
+    cls, _ = algo_class(rl_cfg())
+    a = cls.load(tmp_path / "bc" / BC_NAME, device="cpu").policy.state_dict()
+    b = cls.load(tmp_path / "ft" / FINAL_NAME, device="cpu").policy.state_dict()
+    moved = {k for k in a if not torch.equal(a[k], b[k])}
+    assert moved and all(k.startswith(("value_net", "lstm_critic", "mlp_extractor.value_net")) for k in moved)

@@ -53,7 +53,7 @@ bc:                         # behaviour cloning before RL (PIRLNav's recipe; rev
   balance: 0.5              # action weights (n / (K n_a))^balance: 0 = plain NLL, 1 = fully balanced
   relabel_stop: false       # label STOP every step from which a STOP would succeed, leave the expert's failed STOPs out (revolt/rl/bc.py)
   max_minutes: null         # stop cloning after this much wall time (null: all epochs)
-  critic_warmup_steps: 0    # with rl.steps > 0: the first env steps of PPO update the critic only (the cloned actor frozen)
+  critic_warmup_steps: 0    # with rl.steps > 0: the first env steps of PPO update the critic only (the cloned actor frozen; also after rl.resume=RUN/bc_policy.zip)
   cache_dir: null           # where demonstrations are cached (null: paths.cache_dir)
   demos:                    # revolt/rl/demos.py: an expert's episodes through the Gymnasium environment
     path: null              # a recorded .npz to use as is (null: record, or load the cached recording of the keys below)

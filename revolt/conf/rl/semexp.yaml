@@ -57,7 +57,7 @@ bc:                         # the goal policy cloned from a teacher's goals (dem
   val_episodes: 8           # episodes held out to choose the epoch
   balance: 0.0              # goal-cell weights (n / (K n_a))^balance (0: plain NLL)
   max_minutes: null         # stop cloning after this much wall time
-  critic_warmup_steps: 0    # with semexp.steps > 0: the first decisions of PPO update the critic only (the cloned goal policy frozen)
+  critic_warmup_steps: 0    # with semexp.steps > 0: the first decisions of PPO update the critic only (the cloned goal policy frozen; also after semexp.resume)
   cache_dir: null           # where teacher decisions are cached (null: paths.cache_dir)
   dagger:                   # DAgger after the first clone: the clone drives, the teacher labels its decisions, clone again on all
     rounds: 0               # 0 = none
