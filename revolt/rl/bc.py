@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from revolt.errors import ConfigError
 from revolt.rl.demos import Demos
 from revolt.rl.env import ACTIONS
 from revolt.types import Action
@@ -51,6 +52,20 @@ def action_weights(actions: np.ndarray, balance: float, n_actions: int = len(ACT
     w = np.where(n > 0, (n.sum() / (K * np.maximum(n, 1))) ** float(balance), 0.0)
     mean = float((w * n).sum() / max(n.sum(), 1))
     return w / mean if mean > 0 else w
+
+
+def dagger_rounds(bc: dict[str, Any], block: str) -> int:
+    """``<block>.rounds`` (``bc["dagger"]``) checked with its ``episodes`` and ``beta``; a bad value is
+    a ConfigError naming the field."""
+    dg = dict(bc.get("dagger") or {})
+    r, n, beta = dg.get("rounds", 0), dg.get("episodes", 100), dg.get("beta", 0.0)
+    if not isinstance(r, int) or isinstance(r, bool) or r < 0:
+        raise ConfigError("must be an integer >= 0", field=f"{block}.rounds", value=r)
+    if r and (not isinstance(n, int) or isinstance(n, bool) or n < 1):
+        raise ConfigError("must be an integer >= 1", field=f"{block}.episodes", value=n)
+    if not isinstance(beta, (int, float)) or isinstance(beta, bool) or not 0.0 <= float(beta) <= 1.0:
+        raise ConfigError("must be in [0, 1]", field=f"{block}.beta", value=beta)
+    return int(r)
 
 
 def stop_relabelled(demos: Demos) -> tuple[np.ndarray, np.ndarray]:

@@ -141,8 +141,12 @@ class Demos:
 
 
 def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, episodes: int, seed: int = 0,
-           max_steps: int = 500) -> Demos:
+           max_steps: int = 500, driver: Any = None, beta: float = 1.0) -> Demos:
     """Run the expert for ``episodes`` episodes of the Gymnasium environment and record them.
+
+    With a ``driver`` (an agent: ``reset(context)``, ``act(obs)``; DAgger's clone) the expert still
+    sees every frame and gives every label, but the action carried out is the driver's, except with
+    probability ``beta`` where it is the expert's: the states are those the driver reaches.
 
     Args:
         expert: ``revolt-eval`` overrides that build the expert (e.g. ``["agent=frontier"]``); its
@@ -152,6 +156,7 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
         spec: the policy's observation (frame size, depth range, GPS scale).
         episodes: episodes to record; episode ``k`` is drawn by ``env.reset(seed=seed + k)``.
         max_steps: the step budget of an episode (the evaluation's 500).
+        driver: who acts (``None``: the expert); ``beta``: P(the expert's action is carried out).
     """
     from revolt.agents.base import build_agent
     from revolt.eval.episode import _seed_everything, agent_context, episode_seed, single_threaded
@@ -175,6 +180,8 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
     agent = build_agent(cfg)
     oracle = wants_oracle(cfg)
     success_m = float(cfg["eval"].get("success_distance_m", 0.1))
+    rng = np.random.default_rng(int(seed))
+    driven = 0
     rgbd: list[np.ndarray] = []
     state: list[np.ndarray] = []
     act: list[int] = []
@@ -192,7 +199,10 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
                 _seed_everything(s)
                 if callable(getattr(agent, "seed", None)):
                     agent.seed(s)
-                agent.reset(agent_context(env.sim, ep, success_m, max_steps, oracle), new_house=True)
+                ctx = agent_context(env.sim, ep, success_m, max_steps, oracle)
+                agent.reset(ctx, new_house=True)
+                if driver is not None:
+                    driver.reset(agent_context(env.sim, ep, success_m, max_steps, False), new_house=True)
                 first, steps, done = len(act), 0, False
                 while not done:
                     a = Action(int(agent.act(obs)))
@@ -205,12 +215,17 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
                     act.append(ACTIONS.index(a))
                     start.append(steps == 0)
                     stop_ok.append(env.stop_would_succeed())
+                    if driver is not None:
+                        d = Action(int(driver.act(obs)))
+                        if rng.random() >= float(beta):  # DAgger: the driver's action is carried out
+                            a = d
+                            driven += 1
                     obs, _, terminated, truncated, info = env.step(int(a))
                     steps += 1
                     done = bool(terminated or truncated)
                 table.append({"id": str(ep.episode_id), "target": ep.object_category, "first": first, "steps": steps,
                               "success": bool(info["success"]), "spl": round(float(info["spl"]), 4),
-                              "stopped": bool(act[-1] == ACTIONS.index(Action.STOP)),
+                              "stopped": bool(a == Action.STOP),
                               "stop_ok_steps": int(sum(stop_ok[first:]))})
                 log.info("demos: episode %d/%d %s (%s): %d steps, success %s", k + 1, episodes, ep.episode_id,
                          ep.object_category, steps, info["success"])
@@ -221,6 +236,8 @@ def record(expert: Sequence[str], env_kwargs: dict[str, Any], spec: ObsSpec, epi
             "obs": {"width": spec.width, "height": spec.height, "max_depth_m": spec.max_depth_m,
                     "gps_scale_m": spec.gps_scale_m},
             "wall_s": round(time.perf_counter() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
+    if driver is not None:
+        meta.update(driver="the clone (DAgger)", beta=float(beta), driven_steps=driven)
     return Demos({"rgbd": np.asarray(rgbd, np.uint8).reshape(-1, H, W, 4),
                   "state": np.asarray(state, np.float32).reshape(len(act), -1)},
                  np.asarray(act, np.int64), np.asarray(start, bool), table, meta, np.asarray(stop_ok, bool))

@@ -295,12 +295,12 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     import hashlib
     import json
 
-    from revolt.rl.bc import behaviour_clone
+    from revolt.rl.bc import behaviour_clone, dagger_rounds
     from revolt.rl.demos import Demos
 
     bc = dict(rl.get("bc") or {})
     d = dict(bc.get("demos") or {})
-    rounds = _dagger_rounds(bc)
+    rounds = dagger_rounds(bc, "semexp.bc.dagger")
     if d.get("path"):
         path = Path(str(d["path"]))
     else:
@@ -346,18 +346,6 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     model.save(str(out / BC_NAME))
     return {**{k: v for k, v in res.items() if k != "curve"}, "curve": res["curve"], "demos": str(path), **first,
             "dagger": dagger, "checkpoint": str(out / BC_NAME)}
-
-
-def _dagger_rounds(bc: dict[str, Any]) -> int:
-    dg = dict(bc.get("dagger") or {})
-    r, n, beta = dg.get("rounds", 0), dg.get("episodes", 100), dg.get("beta", 0.0)
-    if not isinstance(r, int) or isinstance(r, bool) or r < 0:
-        raise ConfigError("must be an integer >= 0", field="semexp.bc.dagger.rounds", value=r)
-    if r and (not isinstance(n, int) or isinstance(n, bool) or n < 1):
-        raise ConfigError("must be an integer >= 1", field="semexp.bc.dagger.episodes", value=n)
-    if not isinstance(beta, (int, float)) or isinstance(beta, bool) or not 0.0 <= float(beta) <= 1.0:
-        raise ConfigError("must be in [0, 1]", field="semexp.bc.dagger.beta", value=beta)
-    return int(r)
 
 
 def build_model(rl: dict[str, Any], env: Any, out_dir: Path) -> Any:

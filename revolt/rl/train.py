@@ -242,11 +242,12 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     and clone them into ``model.policy`` (:func:`revolt.rl.bc.behaviour_clone`); writes
     ``bc_policy.zip`` (the cloned policy, loadable by ``agent=ppo``) and ``bc_curve.csv``.
     Returns the cloning figures (they go into metrics.json under ``bc``)."""
-    from revolt.rl.bc import behaviour_clone
-    from revolt.rl.demos import Demos, collect, summary
+    from revolt.rl.bc import behaviour_clone, dagger_rounds
+    from revolt.rl.demos import Demos, collect, record, summary
 
     bc = dict(rl.get("bc") or {})
     d = dict(bc.get("demos") or {})
+    rounds = dagger_rounds(bc, "rl.bc.dagger")
     env_kwargs, spec, _ = specs_from_config(rl)
     demo_env = {"grammar": env_kwargs.get("grammar"), "houses": int(d.get("houses", 32)),
                 "house_seed": int(d.get("house_seed", 6_100_000)), "min_geodesic_m": float(d.get("min_geodesic_m", 1.0)),
@@ -264,17 +265,42 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
         raise ConfigError(f"{path} has no stop_ok per step (recorded before revolt.rl.demos version 2): record it "
                           "again", field="rl.bc.relabel_stop", value=True)
     log.info("bc: demonstrations %s: %s", path, json.dumps(summary(demos)))
-    res = behaviour_clone(model.policy, demos, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 1e-4)),
-                          batch_episodes=int(bc.get("batch_episodes", 4)), val_episodes=int(bc.get("val_episodes", 8)),
-                          balance=float(bc.get("balance", 0.5)), seed=int(rl.get("seed", 0)),
-                          max_minutes=check_max_minutes(bc, "rl.bc"), relabel_stop=bool(bc.get("relabel_stop", False)))
+
+    def clone(data: Demos) -> dict[str, Any]:
+        return behaviour_clone(model.policy, data, epochs=int(bc["epochs"]), lr=float(bc.get("lr", 1e-4)),
+                               batch_episodes=int(bc.get("batch_episodes", 4)),
+                               val_episodes=int(bc.get("val_episodes", 8)), balance=float(bc.get("balance", 0.5)),
+                               seed=int(rl.get("seed", 0)), max_minutes=check_max_minutes(bc, "rl.bc"),
+                               relabel_stop=bool(bc.get("relabel_stop", False)))
+
+    res = clone(demos)
+    dagger: list[dict[str, Any]] = []
+    parts = [demos]
+    for r in range(1, rounds + 1):  # DAgger: the clone drives, the expert labels, clone again on everything
+        from revolt.agents.ppo import PPOAgent
+
+        dg = dict(bc.get("dagger") or {})
+        n_eps, beta = int(dg.get("episodes", 100)), float(dg.get("beta", 0.0))
+        model.save(str(out / f"dagger_round{r}_driver.zip"))
+        driver = PPOAgent(checkpoint=str(out / f"dagger_round{r}_driver.zip"), deterministic=True)
+        extra = record(expert, demo_env, spec, n_eps, int(d.get("seed", 0)) + r * 1_000_000,
+                       int(d.get("max_steps", 500)), driver=driver, beta=beta)
+        extra.save(out / f"dagger_round{r}.npz")  # the run's own: its driver is this run's clone
+        parts.append(extra)
+        res = clone(Demos.concat(parts))
+        dsucc = [e["success"] for e in extra.episodes]
+        dagger.append({"round": r, "episodes": len(extra.episodes), "steps": len(extra), "beta": beta,
+                       "driver_success_rate": round(float(np.mean(dsucc)), 4) if dsucc else None,
+                       "stop_ok_steps": int(extra.stop_ok.sum()) if extra.stop_ok is not None else None,
+                       "val_nll": res["val_nll"], "val_accuracy": res["val_accuracy"], "kept_epoch": res["kept_epoch"]})
+        log.info("bc dagger: %s", dagger[-1])
     with (out / "bc_curve.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(res["curve"][0]) if res["curve"] else ["epoch"])
         w.writeheader()
         w.writerows(res["curve"])
     model.save(str(out / BC_NAME))
     return {**{k: v for k, v in res.items() if k != "curve"}, "demos": str(path), "demos_summary": summary(demos),
-            "checkpoint": str(out / BC_NAME)}
+            "dagger": dagger, "checkpoint": str(out / BC_NAME)}
 
 
 def train_ppo(rl: dict[str, Any], out_dir: str | os.PathLike) -> dict[str, Any]:

@@ -440,3 +440,42 @@ def test_a_resumed_clone_gets_the_critic_warm_up_too(demos, tmp_path):
     b = cls.load(tmp_path / "ft" / FINAL_NAME, device="cpu").policy.state_dict()
     moved = {k for k in a if not torch.equal(a[k], b[k])}
     assert moved and all(k.startswith(("value_net", "lstm_critic", "mlp_extractor.value_net")) for k in moved)
+
+
+class _AlwaysLeft:
+    """A driver that only turns left (the agent interface record() drives with)."""
+
+    def reset(self, context, new_house=True):
+        self.calls = 0
+
+    def act(self, obs):
+        self.calls += 1
+        return Action.TURN_LEFT
+
+
+def test_a_driven_recording_carries_out_the_drivers_actions_and_keeps_the_experts_labels(demos, tmp_path):
+    left = _AlwaysLeft()
+    d = record(["agent=frontier"], DEMO_ENV, SPEC, 2, seed=0, max_steps=30, driver=left, beta=0.0)
+    assert d.meta["driver"] and d.meta["beta"] == 0.0 and d.meta["driven_steps"] == len(d) == 60
+    assert all(e["steps"] == 30 and not e["stopped"] for e in d.episodes)  # turning never ends an episode
+    # the robot only turned: GPS (state[:, :2]) stays at the start of each episode
+    for s in d.episode_slices():
+        assert np.allclose(d.state[s, :2], d.state[s.start, :2])
+        assert not np.allclose(d.state[s, 2:4], d.state[s.start, 2:4])  # the heading turned
+    # the labels are the expert's, who wants to move on: not the driver's left turn everywhere
+    assert (d.action != ACTIONS.index(Action.TURN_LEFT)).any()
+    assert np.array_equal(d.rgbd[0], demos.rgbd[0])  # the same first frame as the expert's own episode
+    same = record(["agent=frontier"], DEMO_ENV, SPEC, 1, seed=0, max_steps=30, driver=_AlwaysLeft(), beta=1.0)
+    first = demos.episode_slices()[0]
+    assert np.array_equal(same.action, demos.action[first]) and same.meta["driven_steps"] == 0
+    # the whole round in train_ppo: the clone drives, the expert labels, clone again on both recordings
+    path = demos.save(tmp_path / "demos.npz")
+    m = train_ppo(dict(rl_cfg(), bc={"epochs": 1, "val_episodes": 1, "demos": {"path": str(path), "max_steps": 20},
+                                     "dagger": {"rounds": 1, "episodes": 2}}), tmp_path / "run")
+    (r1,) = m["bc"]["dagger"]
+    extra = Demos.load(tmp_path / "run" / "dagger_round1.npz")
+    assert r1["episodes"] == 2 == len(extra.episodes) and r1["steps"] == len(extra) and extra.meta["beta"] == 0.0
+    assert m["bc"]["train_episodes"] + m["bc"]["val_episodes"] == 3 + 2
+    with pytest.raises(ConfigError, match=r"rl\.bc\.dagger\.beta"):
+        train_ppo(dict(rl_cfg(), bc={"epochs": 1, "demos": {"path": str(path)}, "dagger": {"rounds": 1, "beta": 2}}),
+                  tmp_path / "run2")

@@ -55,6 +55,10 @@ bc:                         # behaviour cloning before RL (PIRLNav's recipe; rev
   max_minutes: null         # stop cloning after this much wall time (null: all epochs)
   critic_warmup_steps: 0    # with rl.steps > 0: the first env steps of PPO update the critic only (the cloned actor frozen; also after rl.resume=RUN/bc_policy.zip)
   cache_dir: null           # where demonstrations are cached (null: paths.cache_dir)
+  dagger:                   # DAgger after the first clone: the clone drives (arg-max), the expert labels every step, clone again on all
+    rounds: 0               # 0 = none
+    episodes: 100           # episodes recorded per round (seeds demos.seed + round x 1e6 on; saved in the run dir, dagger_round<r>.npz)
+    beta: 0.0               # P(the expert's action is the one carried out) at each step of a round
   demos:                    # revolt/rl/demos.py: an expert's episodes through the Gymnasium environment
     path: null              # a recorded .npz to use as is (null: record, or load the cached recording of the keys below)
     expert: [agent=frontier]  # revolt-eval overrides of the expert (agent=oracle sees the goal: the imitation gap, docs/learned.md)
