@@ -239,8 +239,10 @@ def learn_after_clone(model: Any, steps: int, warm: int, callbacks: list[Any], n
 
 def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     """PIRLNav's first stage: record (or load from the cache) the ``rl.bc.demos`` demonstrations
-    and clone them into ``model.policy`` (:func:`revolt.rl.bc.behaviour_clone`); writes
-    ``bc_policy.zip`` (the cloned policy, loadable by ``agent=ppo``) and ``bc_curve.csv``.
+    and clone them into ``model.policy`` (:func:`revolt.rl.bc.behaviour_clone`; STOP relabelled with
+    ``rl.bc.relabel_stop``); then ``rl.bc.dagger.rounds`` DAgger rounds (the clone drives, the expert
+    labels, clone again on every recording so far); writes ``bc_policy.zip`` (the cloned policy,
+    loadable by ``agent=ppo``) and ``bc_curve.csv`` (the last clone's).
     Returns the cloning figures (they go into metrics.json under ``bc``)."""
     from revolt.rl.bc import behaviour_clone, dagger_rounds
     from revolt.rl.demos import Demos, collect, record, summary
