@@ -68,6 +68,34 @@ def dagger_rounds(bc: dict[str, Any], block: str) -> int:
     return int(r)
 
 
+def run_dagger(bc: dict[str, Any], rounds: int, first: Demos, first_result: dict[str, Any], seed: int,
+               record_round: Any, clone: Any, out: Any, unit: str) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """DAgger rounds after a first clone (``bc["dagger"]``: ``episodes``, ``beta``): round ``r`` calls
+    ``record_round(r, episodes, seed + r 10^6, beta)`` (the current clone drives, the expert labels;
+    a :class:`Demos`), saves it to ``out/dagger_round<r>.npz`` and clones again (``clone(demos)``) on
+    every recording so far. Returns the last clone's result and a row per round (its size under
+    ``unit``: ``steps`` or ``decisions``)."""
+    from pathlib import Path
+
+    dg = dict(bc.get("dagger") or {})
+    n_eps, beta = int(dg.get("episodes", 100)), float(dg.get("beta", 0.0))
+    res, rows, parts = first_result, [], [first]
+    for r in range(1, int(rounds) + 1):
+        extra = record_round(r, n_eps, int(seed) + r * 1_000_000, beta)
+        extra.save(Path(out) / f"dagger_round{r}.npz")  # the run's own: its driver is this run's clone
+        parts.append(extra)
+        res = clone(Demos.concat(parts))
+        succ = [e["success"] for e in extra.episodes]
+        row = {"round": r, "episodes": len(extra.episodes), unit: len(extra), "beta": beta,
+               "driver_success_rate": round(float(np.mean(succ)), 4) if succ else None}
+        if extra.stop_ok is not None:
+            row["stop_ok_steps"] = int(extra.stop_ok.sum())
+        row.update(val_nll=res["val_nll"], val_accuracy=res["val_accuracy"], kept_epoch=res["kept_epoch"])
+        rows.append(row)
+        log.info("dagger: %s", row)
+    return res, rows
+
+
 def stop_relabelled(demos: Demos) -> tuple[np.ndarray, np.ndarray]:
     """The labels and the loss mask of STOP relabelling (module docstring): ``labels`` is the
     expert's action, STOP wherever ``demos.stop_ok``; ``valid`` is False at the expert's STOPs from

@@ -295,7 +295,7 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     import hashlib
     import json
 
-    from revolt.rl.bc import behaviour_clone, dagger_rounds
+    from revolt.rl.bc import behaviour_clone, dagger_rounds, run_dagger
     from revolt.rl.demos import Demos
 
     bc = dict(rl.get("bc") or {})
@@ -328,21 +328,11 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     succ = [e["success"] for e in demos.episodes]
     first = {"teacher_episodes": len(demos.episodes), "teacher_decisions": len(demos),
              "teacher_success_rate": round(float(np.mean(succ)), 4) if succ else None}
-    dagger: list[dict[str, Any]] = []
-    parts = [demos]
-    for r in range(1, rounds + 1):  # DAgger: the clone drives, the teacher labels, clone again on everything
-        dg = dict(bc.get("dagger") or {})
-        n_eps, beta = int(dg.get("episodes", 100)), float(dg.get("beta", 0.0))
-        extra = record_teacher(rl, n_eps, int(d.get("seed", 0)) + r * 1_000_000, str(d.get("teacher") or "frontier"),
-                               driver=model, beta=beta)
-        extra.save(out / f"dagger_round{r}.npz")  # the run's own: its driver is this run's clone
-        parts.append(extra)
-        res = clone(Demos.concat(parts))
-        dsucc = [e["success"] for e in extra.episodes]
-        dagger.append({"round": r, "episodes": len(extra.episodes), "decisions": len(extra), "beta": beta,
-                       "driver_success_rate": round(float(np.mean(dsucc)), 4) if dsucc else None,
-                       "val_nll": res["val_nll"], "val_accuracy": res["val_accuracy"], "kept_epoch": res["kept_epoch"]})
-        log.info("semexp dagger: %s", dagger[-1])
+
+    def drive(r: int, episodes: int, seed: int, beta: float) -> Demos:  # DAgger: the clone drives, the teacher labels
+        return record_teacher(rl, episodes, seed, str(d.get("teacher") or "frontier"), driver=model, beta=beta)
+
+    res, dagger = run_dagger(bc, rounds, demos, res, int(d.get("seed", 0)), drive, clone, out, "decisions")
     model.save(str(out / BC_NAME))
     return {**{k: v for k, v in res.items() if k != "curve"}, "curve": res["curve"], "demos": str(path), **first,
             "dagger": dagger, "checkpoint": str(out / BC_NAME)}

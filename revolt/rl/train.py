@@ -244,7 +244,7 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
     labels, clone again on every recording so far); writes ``bc_policy.zip`` (the cloned policy,
     loadable by ``agent=ppo``) and ``bc_curve.csv`` (the last clone's).
     Returns the cloning figures (they go into metrics.json under ``bc``)."""
-    from revolt.rl.bc import behaviour_clone, dagger_rounds
+    from revolt.rl.bc import behaviour_clone, dagger_rounds, run_dagger
     from revolt.rl.demos import Demos, collect, record, summary
 
     bc = dict(rl.get("bc") or {})
@@ -275,27 +275,14 @@ def pretrain(rl: dict[str, Any], model: Any, out: Path) -> dict[str, Any]:
                                seed=int(rl.get("seed", 0)), max_minutes=check_max_minutes(bc, "rl.bc"),
                                relabel_stop=bool(bc.get("relabel_stop", False)))
 
-    res = clone(demos)
-    dagger: list[dict[str, Any]] = []
-    parts = [demos]
-    for r in range(1, rounds + 1):  # DAgger: the clone drives, the expert labels, clone again on everything
+    def drive(r: int, episodes: int, seed: int, beta: float) -> Demos:  # DAgger: the clone drives, the expert labels
         from revolt.agents.ppo import PPOAgent
 
-        dg = dict(bc.get("dagger") or {})
-        n_eps, beta = int(dg.get("episodes", 100)), float(dg.get("beta", 0.0))
         model.save(str(out / f"dagger_round{r}_driver.zip"))
         driver = PPOAgent(checkpoint=str(out / f"dagger_round{r}_driver.zip"), deterministic=True)
-        extra = record(expert, demo_env, spec, n_eps, int(d.get("seed", 0)) + r * 1_000_000,
-                       int(d.get("max_steps", 500)), driver=driver, beta=beta)
-        extra.save(out / f"dagger_round{r}.npz")  # the run's own: its driver is this run's clone
-        parts.append(extra)
-        res = clone(Demos.concat(parts))
-        dsucc = [e["success"] for e in extra.episodes]
-        dagger.append({"round": r, "episodes": len(extra.episodes), "steps": len(extra), "beta": beta,
-                       "driver_success_rate": round(float(np.mean(dsucc)), 4) if dsucc else None,
-                       "stop_ok_steps": int(extra.stop_ok.sum()) if extra.stop_ok is not None else None,
-                       "val_nll": res["val_nll"], "val_accuracy": res["val_accuracy"], "kept_epoch": res["kept_epoch"]})
-        log.info("bc dagger: %s", dagger[-1])
+        return record(expert, demo_env, spec, episodes, seed, int(d.get("max_steps", 500)), driver=driver, beta=beta)
+
+    res, dagger = run_dagger(bc, rounds, demos, clone(demos), int(d.get("seed", 0)), drive, clone, out, "steps")
     with (out / "bc_curve.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(res["curve"][0]) if res["curve"] else ["epoch"])
         w.writeheader()
