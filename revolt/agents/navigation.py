@@ -537,7 +537,8 @@ class NavigationCore:
         if verdict == "reject":
             return self._explore(obs, pose)
         tgt.looks += 1
-        self._look = {"track": tgt, "point": self.tracks.viewpoint(tgt, pose), "stage": "go", "steps": 0}
+        side = 1 if tgt.looks % 2 else -1
+        self._look = {"track": tgt, "point": self.tracks.viewpoint(tgt, pose, side), "stage": "go", "steps": 0}
         return self._looking(obs, pose)
 
     def _looking(self, obs: Observations, pose: Pose2D) -> int:
@@ -568,7 +569,8 @@ class NavigationCore:
         verdict = self.tracks.stop_decision(t)
         if verdict == "look":
             t.looks += 1
-            self._look = {"track": t, "point": self.tracks.viewpoint(t, pose), "stage": "go", "steps": 0}
+            side = 1 if t.looks % 2 else -1
+            self._look = {"track": t, "point": self.tracks.viewpoint(t, pose, side), "stage": "go", "steps": 0}
             return self._looking(obs, pose)
         return self._decide(obs, pose, [])  # verified: approach on to STOP; rejected: the next target or explore
 

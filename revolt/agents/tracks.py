@@ -36,8 +36,7 @@ odds by the score's likelihood ratio and by :math:`h_r / h_f`; every miss cell b
 asks :meth:`TargetTracks.stop_decision`: ``stop`` when :math:`P \\ge` ``stop_threshold``;
 ``reject`` when :math:`P <` ``reject_threshold`` or after ``max_looks`` looks; else ``look``: the
 core drives to a viewpoint ``verify_distance_m`` from the object, ``look_angle_deg`` round it
-from the side the robot came from (a new view cell; the second look on the other side, and so
-on), turns to face it and decides again. A rejected
+from the robot's side (a new view cell), turns to face it and decides again. A rejected
 hypothesis is never chased again (later detections at its place join it and stay rejected).
 With ``verify: false`` the core stops as before (after ``min_detections`` frames).
 """
@@ -81,8 +80,6 @@ class Track:
         rejected: verification rejected it (never chased again).
         verified: verification accepted it.
         looks: verification looks taken.
-        look_base: bearing (episode frame) from it to the robot when its first look began; the
-            looks are placed round it (``None`` until then).
     """
 
     category: str
@@ -101,7 +98,6 @@ class Track:
     verified: bool = False
     looks: int = 0
     posterior: float = 0.5
-    look_base: float | None = None
 
 
 class TargetTracks:
@@ -124,7 +120,7 @@ class TargetTracks:
         stop_threshold: STOP only at :math:`P \\ge` this.
         reject_threshold: reject at :math:`P <` this.
         verify_distance_m: the viewpoint of a look is this far from the object, metres.
-        look_angle_deg: ... and this far round it from the approach bearing (+1, -1, +2, ... times), degrees.
+        look_angle_deg: ... and this far round it from the robot's bearing, degrees.
         max_looks: looks before an undecided hypothesis is rejected.
     """
 
@@ -234,7 +230,7 @@ class TargetTracks:
         if new_house:
             self.tracks = []
         for t in self.tracks:
-            t.failures, t.retry_step, t.looks, t.verified, t.look_base = 0, 0, 0, False, None
+            t.failures, t.retry_step, t.looks, t.verified = 0, 0, 0, False
 
     # -- one frame --------------------------------------------------------------------------
     def update(self, dets: Sequence[Detection], pose: Pose2D, depth: np.ndarray | None, step: int) -> list[Track]:
@@ -317,16 +313,10 @@ class TargetTracks:
             return "reject"
         return "look"
 
-    def viewpoint(self, t: Track, pose: Pose2D) -> np.ndarray:
-        """The viewpoint of look number ``t.looks`` (1, 2, ...): ``verify_distance_m`` from ``t``,
-        at +1, -1, +2, -2, ... times ``look_angle_deg`` round it from the bearing of the robot when
-        the first look began (``t.look_base``, set here). Every look is a view cell the approach
-        and the earlier looks did not see; measured round the robot's *current* bearing, look 2
-        would come back to the approach's own cell."""
-        if t.look_base is None:
-            t.look_base = math.atan2(pose.y - float(t.position[1]), pose.x - float(t.position[0]))
-        k = max(int(t.looks), 1)
-        b = t.look_base + (1 if k % 2 else -1) * ((k + 1) // 2) * self.look_angle_rad
+    def viewpoint(self, t: Track, pose: Pose2D, side: int) -> np.ndarray:
+        """The viewpoint of the next look: ``verify_distance_m`` from ``t``, ``look_angle_deg``
+        round it from the robot's bearing, on side ``side`` (+1 / -1)."""
+        b = math.atan2(pose.y - float(t.position[1]), pose.x - float(t.position[0])) + side * self.look_angle_rad
         return t.position + self.verify_distance_m * np.array([math.cos(b), math.sin(b)])
 
     def chaseable(self, t: Track) -> bool:

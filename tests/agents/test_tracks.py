@@ -101,31 +101,6 @@ def test_stop_decision_and_verification_switch():
     assert off.stop_decision(Track("chair", np.zeros(2), np.zeros(2), hits={(0, 0): 0.1})) == "stop"
 
 
-def test_each_look_is_a_view_cell_not_seen_before():
-    """Look k stands at +1, -1, +2, ... x look_angle round the approach bearing: the second look is on
-    the other side, not back at the approach's own cell (where its errors would repeat)."""
-    t = tracks(verify_distance_m=1.0, look_angle_deg=60.0)
-    tr = Track("chair", np.zeros(2), np.array([2.0, 0.0]))
-    approach = Pose2D(1.2, 0.0, 0.0)  # came from the -x side: bearing object -> robot = pi
-    cells = {t.view_cell(tr.position, approach, 0.8)}
-    pose = approach
-    bearings = []
-    for k in (1, 2, 3):
-        tr.looks = k
-        p = t.viewpoint(tr, pose)
-        assert np.linalg.norm(p - tr.position) == pytest.approx(1.0)
-        b = math.atan2(p[1] - tr.position[1], p[0] - tr.position[0])
-        bearings.append(math.degrees(math.remainder(b - math.pi, 2 * math.pi)))
-        pose = Pose2D(float(p[0]), float(p[1]), b + math.pi)  # it stands there, facing the object
-        cell = t.view_cell(tr.position, pose, 1.0)
-        assert cell not in cells, (k, cell)
-        cells.add(cell)
-    assert bearings == pytest.approx([60.0, -60.0, 120.0])
-    t.tracks = [tr]
-    t.reset("chair", CAM, False)  # a new episode in the same house: looks start again from the new approach
-    assert tr.look_base is None and tr.looks == 0
-
-
 @pytest.mark.parametrize("kw,field", [
     ({"calibration": []}, "agent.tracks.calibration"),
     ({"p_hit_false": 0.95}, "agent.tracks.p_hit_false"),

@@ -68,7 +68,7 @@ tracks:                     # target tracks + verification before STOP (revolt/a
   stop_threshold: 0.97      # STOP only at posterior >= this (chosen on val: docs/agents.md)
   reject_threshold: 0.3     # reject a hypothesis below this (never chased again)
   verify_distance_m: 1.3    # a look is taken this far from the object, metres ...
-  look_angle_deg: 60.0      # ... this far round it from the approach bearing (look 2: the other side), degrees
+  look_angle_deg: 60.0      # ... this far round it from the robot's bearing, degrees
   max_looks: 2              # looks before an undecided hypothesis is rejected
 switch_margin_m: 1.0        # the core keeps its goal unless a new one is this much cheaper, metres (commit=frontier:
                             # fallback frontier goals only; the graph strategy applies switch_margin itself)
