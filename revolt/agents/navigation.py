@@ -209,6 +209,9 @@ class NavigationCore:
         self._look: dict[str, Any] | None = None
         self.context: AgentContext | None = None
         self.steps_total: int | None = None
+        self._rejected_before: set[int] = set()  # verification counters of the episode (episode_metrics)
+        self._approach_steps: dict[int, int] = {}
+        self._look_steps = 0
         self.last_pose: Pose2D | None = None
         self.goal: np.ndarray | None = None
         self.goal_kind = "none"
@@ -260,6 +263,10 @@ class NavigationCore:
         self.goal_cost = math.inf
         self.goal_object: SeenObject | None = None
         self._look = None
+        # verification's share of the episode (episode_metrics)
+        self._rejected_before = {id(t) for t in self.objects if t.rejected}
+        self._approach_steps = {}
+        self._look_steps = 0
         self.blacklist: list[np.ndarray] = []
         self.frontier_goals: list[np.ndarray] = []
         self._since_choice = 0
@@ -402,9 +409,25 @@ class NavigationCore:
                     float(np.linalg.norm(self.goal_object.nearest - pose.xy)) <= self.give_up_distance_m
                 ok = near and self.tracks.stop_decision(self.goal_object) == "stop"
                 action = int(Action.STOP) if ok else self._recover(pose)
+        if self._look is not None or self.goal_kind == "verify":
+            self._look_steps += 1
+        elif self.goal_kind == "target" and self.goal_object is not None:
+            k = id(self.goal_object)
+            self._approach_steps[k] = self._approach_steps.get(k, 0) + 1
         self.recent.append((action, pose.x, pose.y, pose.yaw))
         del self.recent[: -self.watch_steps]
         return int(action)
+
+    def episode_metrics(self) -> dict[str, float]:
+        """Verification's share of the episode (``agent_metrics`` of every agent on the core):
+        ``verify_look_steps`` (steps of looks: driving to a viewpoint and turning to face the
+        hypothesis), ``verify_looks`` (looks taken), ``verify_rejections`` (hypotheses rejected in
+        this episode) and ``verify_rejected_approach_steps`` (steps spent going for those)."""
+        rejected = [t for t in self.objects if t.rejected and id(t) not in self._rejected_before]
+        return {"verify_look_steps": float(self._look_steps),
+                "verify_looks": float(sum(t.looks for t in self.objects)),
+                "verify_rejections": float(len(rejected)),
+                "verify_rejected_approach_steps": float(sum(self._approach_steps.get(id(t), 0) for t in rejected))}
 
     # -- watchdog ----------------------------------------------------------------------------
     def _check_bump(self, pose: Pose2D) -> bool:
@@ -646,7 +669,7 @@ class CoreState:
         return self.core.debug_state()
 
     def episode_metrics(self) -> dict[str, float]:
-        return self.core.strategy.episode_metrics()
+        return {**self.core.episode_metrics(), **self.core.strategy.episode_metrics()}
 
 
 def core_options(arguments: Mapping[str, Any]) -> dict[str, Any]:

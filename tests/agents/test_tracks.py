@@ -183,6 +183,14 @@ def test_a_phantom_is_looked_at_again_rejected_and_never_chased_twice(sim):
     first = next(i for i, (_, _, rej) in enumerate(log) if any(t is ph for t in rej))
     assert any(g is ph for _, g, _ in log[:first + 1]), "it went for the phantom first"
     assert not any(g is ph for _, g, _ in log[first + 1:]), "and never again after rejecting it"
+    # the episode's verification counters (agent_metrics of the record)
+    m = ag.episode_metrics()
+    rejected_now = [t for t in ag.objects if t.rejected]
+    assert m["verify_rejections"] == len(rejected_now) >= 1
+    assert m["verify_looks"] == sum(t.looks for t in ag.objects) >= 1
+    assert m["verify_look_steps"] == sum(1 for kind, _, _ in log if kind == "verify") > 0
+    approached = sum(1 for kind, g, _ in log if kind == "target" and any(g is t for t in rejected_now))
+    assert m["verify_rejected_approach_steps"] == approached  # 0 here: the phantom is within STOP range at once
 
 
 def test_end_to_end_with_verification_on_and_the_default_detector(sim):
